@@ -1,0 +1,55 @@
+// A bounding volume hierarchy over triangles, built on the host and flattened into the GPU node layout of
+// shaders/shared/layout.h (BvhNode: 32 bytes, depth-first, first child adjacent).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "shared/layout.h"
+
+namespace rs {
+
+struct BvhBuildOptions {
+    int bins = 32;              // SAH bins per axis and node
+    int max_leaf_size = 8;      // a leaf never holds more triangles than this
+    float traversal_cost = 1.0f; // SAH cost of visiting an inner node, relative to one triangle test
+    float triangle_cost = 1.0f;
+};
+
+struct Bvh {
+    std::vector<gpu::BvhNode> nodes;        // nodes[0] is the root
+    std::vector<std::uint32_t> prim_order;  // leaf slot -> index of the triangle in the input order
+};
+
+// Builds with binned SAH (Wald, "On fast Construction of SAH-based Bounding Volume Hierarchies", 2007).
+// positions holds three vertices per triangle (a trailing partial triangle is ignored).
+//  - Triangles with a NaN or infinite coordinate are left out of the tree and of prim_order: they can never
+//    be hit, and their bounds would poison every box above them. prim_order therefore lists each finite
+//    triangle exactly once and may be shorter than positions.size() / 3.
+//  - Without any (finite) triangle the tree is a single placeholder node with count 0, first 0 and
+//    bounds min = max = 0, and prim_order is empty. Since count 0 otherwise marks an inner node, traversal
+//    must treat a one-node tree with count 0 (equivalently: zero triangles) as a miss.
+//  - Every leaf holds 1..max_leaf_size triangles, and the depth (root = 1) never exceeds
+//    gpu::RS_BVH_STACK_SIZE: where SAH splits would go deeper, median splits take over.
+//  - bins is clamped to [2, 256] and max_leaf_size to at least 1.
+Bvh build_bvh(std::span<const glm::vec3> positions, const BvhBuildOptions& options = {});
+
+struct BvhStats {
+    double build_seconds = 0.0;
+    std::size_t node_count = 0;
+    std::size_t leaf_count = 0;
+    std::size_t min_leaf_size = 0;
+    std::size_t max_leaf_size = 0;
+    double mean_leaf_size = 0.0;
+    std::size_t depth = 0;  // the root alone has depth 1
+    double sah_cost = 0.0;  // sum over nodes of area(node)/area(root) x cost (traversal or triangles);
+                            // every weight is 1 when area(root) is 0
+};
+
+// Leaf sizes are over non-empty leaves (0 when there are none); build_seconds is left 0 for the caller.
+BvhStats bvh_stats(const Bvh& bvh, const BvhBuildOptions& options = {});
+
+} // namespace rs

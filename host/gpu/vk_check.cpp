@@ -1,0 +1,36 @@
+#include "gpu/vk_check.h"
+
+namespace rs {
+
+const char* vk_result_name(VkResult result)
+{
+    switch (result) {
+#define RS_CASE(x) \
+    case x: return #x;
+        RS_CASE(VK_SUCCESS)
+        RS_CASE(VK_NOT_READY)
+        RS_CASE(VK_TIMEOUT)
+        RS_CASE(VK_INCOMPLETE)
+        RS_CASE(VK_ERROR_OUT_OF_HOST_MEMORY)
+        RS_CASE(VK_ERROR_OUT_OF_DEVICE_MEMORY)
+        RS_CASE(VK_ERROR_INITIALIZATION_FAILED)
+        RS_CASE(VK_ERROR_DEVICE_LOST)
+        RS_CASE(VK_ERROR_MEMORY_MAP_FAILED)
+        RS_CASE(VK_ERROR_LAYER_NOT_PRESENT)
+        RS_CASE(VK_ERROR_EXTENSION_NOT_PRESENT)
+        RS_CASE(VK_ERROR_FEATURE_NOT_PRESENT)
+        RS_CASE(VK_ERROR_INCOMPATIBLE_DRIVER)
+        RS_CASE(VK_ERROR_TOO_MANY_OBJECTS)
+        RS_CASE(VK_ERROR_FORMAT_NOT_SUPPORTED)
+        RS_CASE(VK_ERROR_FRAGMENTED_POOL)
+        RS_CASE(VK_ERROR_OUT_OF_POOL_MEMORY)
+        RS_CASE(VK_ERROR_SURFACE_LOST_KHR)
+        RS_CASE(VK_ERROR_NATIVE_WINDOW_IN_USE_KHR)
+        RS_CASE(VK_SUBOPTIMAL_KHR)
+        RS_CASE(VK_ERROR_OUT_OF_DATE_KHR)
+#undef RS_CASE
+    default: return "VK_ERROR_UNKNOWN";
+    }
+}
+
+} // namespace rs

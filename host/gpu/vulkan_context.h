@@ -1,0 +1,87 @@
+// The Vulkan context: instance (with the validation layers on request), the chosen physical device, one
+// compute queue, and one-shot command submission. Owns its objects; destroyed in reverse order.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+namespace rs {
+
+struct ContextOptions {
+    // Validation layers with synchronization validation; also switched on by RAYSTACK_VALIDATE=1.
+    bool validate = false;
+    std::optional<std::uint32_t> device_index; // index in enumeration order; none: the preferred device
+};
+
+// What raystack needs to know about a device, queried at run time rather than assumed.
+struct DeviceInfo {
+    std::uint32_t index = 0;
+    std::string name;
+    VkPhysicalDeviceType type = VK_PHYSICAL_DEVICE_TYPE_OTHER;
+    std::string driver_name;
+    std::string driver_info;
+    std::uint32_t api_version = 0;
+    std::uint64_t max_storage_buffer_range = 0;
+    std::uint32_t max_compute_workgroup_invocations = 0;
+    std::uint32_t max_push_constants_size = 0;
+    std::uint32_t subgroup_size = 0;
+    float timestamp_period_ns = 0.0f;
+    bool has_compute_queue = false;
+    bool timestamps = false;          // the compute queue supports timestamp queries
+    bool descriptor_indexing = false; // runtimeDescriptorArray + non-uniform indexing of storage buffers
+    bool ray_query = false;           // VK_KHR_ray_query
+    std::uint64_t device_local_bytes = 0;
+};
+
+const char* device_type_name(VkPhysicalDeviceType type);
+
+class VulkanContext {
+public:
+    explicit VulkanContext(const ContextOptions& options = {});
+    ~VulkanContext();
+    VulkanContext(const VulkanContext&) = delete;
+    VulkanContext& operator=(const VulkanContext&) = delete;
+
+    VkDevice device() const { return device_; }
+    VkPhysicalDevice physical_device() const { return physical_device_; }
+    VkQueue queue() const { return queue_; }
+    std::uint32_t queue_family() const { return queue_family_; }
+    const DeviceInfo& info() const { return devices_[chosen_]; }
+    const std::vector<DeviceInfo>& devices() const { return devices_; }
+    bool validating() const { return messenger_ != VK_NULL_HANDLE; }
+
+    // Warnings and errors the validation layers reported so far.
+    std::uint32_t validation_messages() const { return validation_messages_.load(); }
+
+    // A memory type with all of `required` among those in type_bits, or none.
+    std::optional<std::uint32_t> find_memory_type(std::uint32_t type_bits, VkMemoryPropertyFlags required) const;
+
+    // Records commands into a fresh command buffer, submits it and waits on a fence.
+    void submit_and_wait(const std::function<void(VkCommandBuffer)>& record) const;
+
+private:
+    void release();
+    static VKAPI_ATTR VkBool32 VKAPI_CALL on_validation_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                                VkDebugUtilsMessageTypeFlagsEXT type,
+                                                                const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                                                void* self);
+
+    VkInstance instance_ = VK_NULL_HANDLE;
+    VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+    VkPhysicalDevice physical_device_ = VK_NULL_HANDLE;
+    VkDevice device_ = VK_NULL_HANDLE;
+    VkQueue queue_ = VK_NULL_HANDLE;
+    std::uint32_t queue_family_ = 0;
+    VkCommandPool command_pool_ = VK_NULL_HANDLE;
+    std::vector<DeviceInfo> devices_;
+    std::size_t chosen_ = 0;
+    std::atomic<std::uint32_t> validation_messages_{0};
+};
+
+} // namespace rs

@@ -1,0 +1,82 @@
+#include "packed/packed_scene.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "scene/material.h"
+
+namespace rs {
+
+gpu::Light to_gpu_light(const Light& light)
+{
+    gpu::Light g{};
+    g.position = glm::vec4(light.position, light.range);
+    g.direction = glm::vec4(glm::normalize(light.direction), 0.0f);
+    g.intensity = glm::vec4(light.color * light.intensity, 0.0f);
+    float cos_outer = std::cos(light.outer_cone);
+    float cos_inner = std::cos(light.inner_cone);
+    g.cone = glm::vec4(cos_outer, 1.0f / std::max(cos_inner - cos_outer, 1e-4f), 0.0f, 0.0f);
+    switch (light.kind) {
+    case Light::Kind::point: g.kind.x = gpu::RS_LIGHT_POINT; break;
+    case Light::Kind::spot: g.kind.x = gpu::RS_LIGHT_SPOT; break;
+    case Light::Kind::directional: g.kind.x = gpu::RS_LIGHT_DIRECTIONAL; break;
+    }
+    return g;
+}
+
+PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options)
+{
+    PackedScene packed;
+    TriangleSoup soup = flatten(scene);
+    auto start = std::chrono::steady_clock::now();
+    packed.bvh = build_bvh(soup.positions, options);
+    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    packed.bvh_stats = bvh_stats(packed.bvh, options);
+    packed.bvh_stats.build_seconds = seconds;
+
+    packed.triangles.reserve(packed.bvh.prim_order.size());
+    packed.shading.reserve(packed.bvh.prim_order.size());
+    for (std::uint32_t source : packed.bvh.prim_order) {
+        gpu::Triangle t{};
+        t.v0 = soup.positions[3 * source + 0];
+        t.v1 = soup.positions[3 * source + 1];
+        t.v2 = soup.positions[3 * source + 2];
+        t.material = soup.materials[source];
+        t.source = source;
+        t.flags = gpu::RS_TRIANGLE_HAS_NORMALS;
+        packed.triangles.push_back(t);
+        gpu::TriangleShading s{};
+        s.n0 = glm::vec4(soup.normals[3 * source + 0], 0.0f);
+        s.n1 = glm::vec4(soup.normals[3 * source + 1], 0.0f);
+        s.n2 = glm::vec4(soup.normals[3 * source + 2], 0.0f);
+        packed.shading.push_back(s);
+        packed.bounds.extend(t.v0);
+        packed.bounds.extend(t.v1);
+        packed.bounds.extend(t.v2);
+    }
+    for (const Material& m : scene.materials)
+        packed.materials.push_back(to_gpu_material(m));
+    for (const Light& l : scene.lights)
+        packed.lights.push_back(to_gpu_light(l));
+    return packed;
+}
+
+gpu::FrameParams make_frame_params(const Camera& camera, const PackedScene& packed, std::uint32_t width,
+                                   std::uint32_t height, std::uint32_t seed, bool jitter)
+{
+    gpu::FrameParams f{};
+    const glm::mat4& m = camera.camera_to_world;
+    float tan_half = std::tan(0.5f * camera.yfov);
+    float aspect = float(width) / float(height);
+    // A camera matrix may carry scale; only its axes' directions matter.
+    f.camera_origin = glm::vec4(glm::vec3(m[3]), 1.0f);
+    f.camera_right = glm::vec4(glm::normalize(glm::vec3(m[0])) * tan_half * aspect, 0.0f);
+    f.camera_up = glm::vec4(glm::normalize(glm::vec3(m[1])) * tan_half, 0.0f);
+    f.camera_forward = glm::vec4(-glm::normalize(glm::vec3(m[2])), 0.0f);
+    f.ambient = glm::vec4(1.0f, 1.0f, 1.0f, 0.0f);
+    f.image = glm::uvec4(width, height, std::uint32_t(packed.lights.size()), std::uint32_t(packed.triangles.size()));
+    f.options = glm::uvec4(seed, jitter ? gpu::RS_FRAME_JITTER : 0u, 0u, 0u);
+    return f;
+}
+
+} // namespace rs

@@ -1,0 +1,32 @@
+// A scene packed into the flat arrays of shaders/shared/layout.h: the BVH, the triangles in leaf order,
+// their shading data, the material and light records. The GPU upload copies these arrays as they are, and
+// the CPU reference integrators read the very same arrays.
+#pragma once
+
+#include <vector>
+
+#include "bvh/bvh.h"
+#include "scene/scene.h"
+#include "shared/layout.h"
+
+namespace rs {
+
+struct PackedScene {
+    Bvh bvh;
+    BvhStats bvh_stats;                         // build_seconds measured here
+    std::vector<gpu::Triangle> triangles;       // leaf order: triangles[i] is flattened triangle bvh.prim_order[i]
+    std::vector<gpu::TriangleShading> shading;  // same order
+    std::vector<gpu::Material> materials;
+    std::vector<gpu::Light> lights;
+    Bounds bounds;
+};
+
+PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options = {});
+
+gpu::Light to_gpu_light(const Light& light);
+
+// The camera and image constants of a render. The image's own aspect ratio (width / height) is used.
+gpu::FrameParams make_frame_params(const Camera& camera, const PackedScene& packed, std::uint32_t width,
+                                   std::uint32_t height, std::uint32_t seed, bool jitter);
+
+} // namespace rs

@@ -1,0 +1,158 @@
+#include "render/renderer.h"
+
+#include <algorithm>
+#include <cstring>
+#include <vector>
+
+#include "gpu/vk_check.h"
+#include "render/integrators.h"
+
+namespace rs {
+
+namespace {
+
+std::string mib(std::uint64_t bytes)
+{
+    char text[32];
+    std::snprintf(text, sizeof(text), "%.1f MiB", double(bytes) / (1024.0 * 1024.0));
+    return text;
+}
+
+template <class T>
+Buffer storage_buffer(const VulkanContext& context, const std::vector<T>& values, const char* what)
+{
+    std::uint64_t bytes = values.size() * sizeof(T);
+    if (bytes > context.info().max_storage_buffer_range)
+        throw DeviceLimitError(std::string("the scene's ") + what + " need " + mib(bytes) + ", over the device's " +
+                               "maxStorageBufferRange of " + mib(context.info().max_storage_buffer_range) + " (" +
+                               context.info().name + ")");
+    return make_device_buffer(context, std::as_bytes(std::span(values)), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+}
+
+std::vector<std::byte> zeros(std::size_t n) { return std::vector<std::byte>(n, std::byte{0}); }
+
+std::uint64_t accumulation_bytes(const gpu::FrameParams& frame) { return std::uint64_t(frame.image.x) * frame.image.y * 16; }
+
+} // namespace
+
+Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const std::string& integrator,
+                   const gpu::FrameParams& frame)
+    : context_(context), frame_(frame),
+      frame_buffer_(context, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                    Buffer::Memory::device),
+      nodes_(storage_buffer(context, scene.bvh.nodes, "BVH nodes")),
+      triangles_(storage_buffer(context, scene.triangles, "triangles")),
+      shading_(storage_buffer(context, scene.shading, "vertex normals")),
+      materials_(storage_buffer(context, scene.materials, "materials")),
+      lights_(storage_buffer(context, scene.lights, "lights")),
+      accumulation_(context, accumulation_bytes(frame),
+                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                    Buffer::Memory::device),
+      counters_(context, sizeof(gpu::RenderCounters),
+                VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                Buffer::Memory::device),
+      timer_(context)
+{
+    if (!is_integrator(integrator))
+        throw GpuError("unknown integrator '" + integrator + "'");
+    if (accumulation_bytes(frame) > context.info().max_storage_buffer_range)
+        throw DeviceLimitError("a " + std::to_string(frame.image.x) + "x" + std::to_string(frame.image.y) +
+                               " image needs " + mib(accumulation_bytes(frame)) + " of accumulation, over the device's " +
+                               "maxStorageBufferRange of " + mib(context.info().max_storage_buffer_range));
+    std::vector<VkDescriptorType> bindings(gpu::RS_BINDING_COUNT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
+    bindings[gpu::RS_BINDING_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    pipeline_ = std::make_unique<ComputePipeline>(context, integrator, bindings, std::uint32_t(sizeof(gpu::DispatchParams)));
+    pipeline_->bind_buffer(gpu::RS_BINDING_FRAME, frame_buffer_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_NODES, nodes_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_TRIANGLES, triangles_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_SHADING, shading_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_MATERIALS, materials_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_LIGHTS, lights_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_ACCUMULATION, accumulation_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_COUNTERS, counters_);
+    upload(context_, counters_, zeros(sizeof(gpu::RenderCounters)));
+    restart(frame);
+}
+
+void Renderer::restart(const gpu::FrameParams& frame)
+{
+    if (frame.image.x != frame_.image.x || frame.image.y != frame_.image.y)
+        throw GpuError("Renderer::restart cannot change the image size");
+    frame_ = frame;
+    // The previous batch's shader accesses must be complete before the host overwrites these buffers.
+    vk_check(vkQueueWaitIdle(context_.queue()), "vkQueueWaitIdle");
+    upload(context_, frame_buffer_, std::as_bytes(std::span(&frame_, 1)));
+    context_.submit_and_wait([&](VkCommandBuffer cmd) {
+        VkMemoryBarrier before{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+        before.srcAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
+        before.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &before, 0,
+                             nullptr, 0, nullptr);
+        vkCmdFillBuffer(cmd, accumulation_.handle(), 0, VK_WHOLE_SIZE, 0);
+        VkMemoryBarrier after{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+        after.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+        after.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
+        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &after, 0,
+                             nullptr, 0, nullptr);
+    });
+    samples_done_ = 0;
+}
+
+void Renderer::add_samples(std::uint32_t samples, const std::function<void(std::uint32_t)>& progress)
+{
+    const std::uint32_t width = frame_.image.x;
+    const std::uint32_t height = frame_.image.y;
+    const std::uint32_t tile_w = std::min(width, tile_size);
+    const std::uint32_t tile_h = std::min(height, tile_size);
+    const std::uint32_t batch = std::clamp<std::uint32_t>(samples_per_submission / (tile_w * tile_h), 1u, 1u << 16);
+    std::uint32_t target = samples_done_ + samples;
+    while (samples_done_ < target) {
+        std::uint32_t n = std::min(batch, target - samples_done_);
+        for (std::uint32_t y0 = 0; y0 < height; y0 += tile_h) {
+            for (std::uint32_t x0 = 0; x0 < width; x0 += tile_w) {
+                gpu::DispatchParams params{};
+                params.tile = glm::uvec4(x0, y0, std::min(tile_w, width - x0), std::min(tile_h, height - y0));
+                params.samples = glm::uvec4(samples_done_, n, 0u, 0u);
+                context_.submit_and_wait([&](VkCommandBuffer cmd) {
+                    // Each submission reads and adds to what the previous one wrote.
+                    VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+                    barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+                    barrier.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
+                    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1,
+                                         &barrier, 0, nullptr, 0, nullptr);
+                    timer_.record_start(cmd);
+                    pipeline_->record_bind(cmd, &params);
+                    vkCmdDispatch(cmd, (params.tile.z + gpu::RS_WORKGROUP_SIZE_X - 1) / gpu::RS_WORKGROUP_SIZE_X,
+                                  (params.tile.w + gpu::RS_WORKGROUP_SIZE_Y - 1) / gpu::RS_WORKGROUP_SIZE_Y, 1);
+                    timer_.record_stop(cmd);
+                });
+                gpu_seconds_ += timer_.seconds();
+            }
+        }
+        samples_done_ += n;
+        if (progress)
+            progress(samples_done_);
+    }
+}
+
+Image Renderer::mean() const
+{
+    std::vector<glm::vec4> sums(std::size_t(frame_.image.x) * frame_.image.y);
+    download(context_, accumulation_, std::as_writable_bytes(std::span(sums)));
+    Image image(frame_.image.x, frame_.image.y);
+    for (std::size_t i = 0; i < sums.size(); ++i)
+        image.pixels[i] = sums[i].w > 0.0f ? glm::vec3(sums[i]) / sums[i].w : glm::vec3(0.0f);
+    return image;
+}
+
+RenderCounts Renderer::counts() const
+{
+    gpu::RenderCounters c{};
+    download(context_, counters_, std::as_writable_bytes(std::span(&c, 1)));
+    RenderCounts r;
+    r.rays = (std::uint64_t(c.rays.y) << 32) | c.rays.x;
+    r.nonfinite_samples = c.nonfinite.x;
+    return r;
+}
+
+} // namespace rs

@@ -1,0 +1,60 @@
+#include "scene/scene.h"
+
+#include <glm/gtc/matrix_inverse.hpp>
+
+namespace rs {
+
+std::size_t Scene::triangle_count() const
+{
+    std::size_t n = 0;
+    for (const Instance& inst : instances)
+        n += meshes[inst.mesh].triangles.size();
+    return n;
+}
+
+Bounds Scene::world_bounds() const
+{
+    Bounds b;
+    for (const Instance& inst : instances)
+        for (const glm::vec3& p : meshes[inst.mesh].positions)
+            b.extend(glm::vec3(inst.object_to_world * glm::vec4(p, 1.0f)));
+    return b;
+}
+
+TriangleSoup flatten(const Scene& scene)
+{
+    TriangleSoup soup;
+    std::size_t n = scene.triangle_count();
+    soup.positions.reserve(3 * n);
+    soup.normals.reserve(3 * n);
+    soup.materials.reserve(n);
+    for (const Instance& inst : scene.instances) {
+        const Mesh& mesh = scene.meshes[inst.mesh];
+        // Normals transform with the inverse transpose of the linear part; a mirroring transform
+        // (negative determinant) flips the winding, so the vertex order is swapped to keep the front face.
+        glm::mat3 linear(inst.object_to_world);
+        glm::mat3 normal_matrix = glm::inverseTranspose(linear);
+        bool mirrored = glm::determinant(linear) < 0.0f;
+        std::vector<glm::vec3> world_p(mesh.positions.size());
+        std::vector<glm::vec3> world_n(mesh.positions.size());
+        for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+            world_p[i] = glm::vec3(inst.object_to_world * glm::vec4(mesh.positions[i], 1.0f));
+            glm::vec3 n = normal_matrix * mesh.normals[i];
+            float len = glm::length(n);
+            world_n[i] = len > 0.0f ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);
+        }
+        for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+            glm::uvec3 tri = mesh.triangles[t];
+            if (mirrored)
+                std::swap(tri.y, tri.z);
+            for (int k = 0; k < 3; ++k) {
+                soup.positions.push_back(world_p[tri[k]]);
+                soup.normals.push_back(world_n[tri[k]]);
+            }
+            soup.materials.push_back(mesh.triangle_materials[t]);
+        }
+    }
+    return soup;
+}
+
+} // namespace rs

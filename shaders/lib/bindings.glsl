@@ -1,0 +1,17 @@
+// The descriptor set every integrator reads: the buffers of shaders/shared/layout.h.
+#ifndef RAYSTACK_LIB_BINDINGS_GLSL
+#define RAYSTACK_LIB_BINDINGS_GLSL
+
+#include "shared/layout.h"
+
+layout(std140, set = 0, binding = RS_BINDING_FRAME) uniform FrameBlock { FrameParams frame; };
+layout(std430, set = 0, binding = RS_BINDING_NODES) readonly buffer NodeBlock { BvhNode nodes[]; };
+layout(std430, set = 0, binding = RS_BINDING_TRIANGLES) readonly buffer TriangleBlock { Triangle triangles[]; };
+layout(std430, set = 0, binding = RS_BINDING_SHADING) readonly buffer ShadingBlock { TriangleShading shading[]; };
+layout(std430, set = 0, binding = RS_BINDING_MATERIALS) readonly buffer MaterialBlock { Material materials[]; };
+layout(std430, set = 0, binding = RS_BINDING_LIGHTS) readonly buffer LightBlock { Light lights[]; };
+layout(std430, set = 0, binding = RS_BINDING_ACCUMULATION) buffer AccumulationBlock { vec4 accumulation[]; };
+layout(std430, set = 0, binding = RS_BINDING_COUNTERS) buffer CounterBlock { RenderCounters counters; };
+layout(push_constant) uniform DispatchBlock { DispatchParams dispatch; };
+
+#endif

@@ -1,0 +1,46 @@
+// The main shared by every integrator: one invocation per pixel of the dispatch's tile, looping over the
+// dispatch's samples. An integrator defines `vec3 radiance(vec3 origin, vec3 direction, inout uint rng,
+// inout uint rays)` before including this file.
+#ifndef RAYSTACK_LIB_INTEGRATOR_MAIN_GLSL
+#define RAYSTACK_LIB_INTEGRATOR_MAIN_GLSL
+
+#include "lib/camera.glsl"
+#include "lib/counters.glsl"
+#include "shared/random.h"
+
+layout(local_size_x = RS_WORKGROUP_SIZE_X, local_size_y = RS_WORKGROUP_SIZE_Y) in;
+
+void main()
+{
+    uvec2 local = gl_GlobalInvocationID.xy;
+    if (local.x >= dispatch.tile.z || local.y >= dispatch.tile.w)
+        return;
+    uvec2 pixel = dispatch.tile.xy + local;
+    uint pixel_index = pixel.y * frame.image.x + pixel.x;
+    // Samples are added one by one in sample order onto the stored sum, so the float additions, and so the
+    // image, are the same however the samples are batched into dispatches.
+    vec4 sum = accumulation[pixel_index];
+    uint rays = 0u;
+    uint dropped = 0u;
+    for (uint k = 0u; k < dispatch.samples.y; ++k) {
+        uint rng = rng_start(pixel_index, dispatch.samples.x + k, frame.options.x);
+        // Box filter: sample positions uniform over the pixel square; the centre when jitter is off.
+        vec2 jitter = vec2(0.5);
+        if ((frame.options.y & RS_FRAME_JITTER) != 0u) {
+            jitter.x = rng_next(rng);
+            jitter.y = rng_next(rng);
+        }
+        vec3 direction = camera_direction(vec2(pixel) + jitter);
+        vec3 L = radiance(frame.camera_origin.xyz, direction, rng, rays);
+        if (is_finite(L))
+            sum += vec4(L, 1.0);
+        else
+            ++dropped;
+    }
+    accumulation[pixel_index] = sum;
+    count_rays(rays);
+    if (dropped > 0u)
+        atomicAdd(counters.nonfinite.x, dropped);
+}
+
+#endif

@@ -1,0 +1,46 @@
+// What the integrators need to know about a hit point.
+#ifndef RAYSTACK_LIB_SURFACE_GLSL
+#define RAYSTACK_LIB_SURFACE_GLSL
+
+#include "lib/traverse.glsl"
+
+struct Surface {
+    vec3 position;
+    vec3 geometric_normal; // unit, on the side the ray came from
+    vec3 shading_normal;   // unit, interpolated vertex normal, on the same side as geometric_normal
+    bool front_face;       // the ray hit the side the counter-clockwise winding faces
+    uint material;
+};
+
+// direction: the ray's direction (towards the surface).
+Surface surface_at(Hit hit, vec3 direction)
+{
+    Triangle tri = triangles[hit.triangle];
+    Surface s;
+    // Interpolating the vertices is more accurate than origin + t * direction for the offset that follows
+    // (Wächter and Binder, Ray Tracing Gems, ch. 6).
+    s.position = tri.v0 * hit.bary.x + tri.v1 * hit.bary.y + tri.v2 * hit.bary.z;
+    vec3 ng = normalize(cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
+    vec3 ns = ng;
+    if ((tri.flags & RS_TRIANGLE_HAS_NORMALS) != 0u) {
+        TriangleShading sh = shading[hit.triangle];
+        vec3 n = sh.n0.xyz * hit.bary.x + sh.n1.xyz * hit.bary.y + sh.n2.xyz * hit.bary.z;
+        float len = length(n);
+        if (len > 0.0)
+            ns = n / len;
+    }
+    s.front_face = dot(ng, direction) < 0.0;
+    if (!s.front_face) {
+        ng = -ng;
+        ns = -ns;
+    }
+    // A shading normal that faces away from the viewer would shade the hidden side: use the face's.
+    if (dot(ns, direction) >= 0.0)
+        ns = ng;
+    s.geometric_normal = ng;
+    s.shading_normal = ns;
+    s.material = tri.material;
+    return s;
+}
+
+#endif

@@ -1,0 +1,96 @@
+// Iterative BVH traversal with an explicit stack (no recursion): closest-hit and any-hit queries over the
+// flattened nodes of shared/layout.h. The nearer child is visited first and the farther one pushed, so
+// closest-hit queries shrink t_max early and cull more boxes.
+#ifndef RAYSTACK_LIB_TRAVERSE_GLSL
+#define RAYSTACK_LIB_TRAVERSE_GLSL
+
+#include "lib/bindings.glsl"
+#include "shared/intersect.h"
+
+struct Hit {
+    float t;
+    uint triangle; // index into triangles[] (leaf order)
+    vec3 bary;     // weights of v0, v1, v2
+};
+
+// Zero components become a tiny value of the same sign, so that the slab test never computes 0 * inf.
+vec3 safe_inverse(vec3 d)
+{
+    const float tiny = 1e-30;
+    return vec3(1.0) / vec3(abs(d.x) < tiny ? (d.x < 0.0 ? -tiny : tiny) : d.x,
+                            abs(d.y) < tiny ? (d.y < 0.0 ? -tiny : tiny) : d.y,
+                            abs(d.z) < tiny ? (d.z < 0.0 ? -tiny : tiny) : d.z);
+}
+
+// One routine for both queries: any_hit stops at the first triangle in (t_min, t_max).
+bool traverse(vec3 origin, vec3 direction, float t_min, float t_max, bool any_hit, out Hit hit)
+{
+    hit.t = t_max;
+    hit.triangle = 0u;
+    hit.bary = vec3(0.0);
+    if (frame.image.w == 0u)
+        return false;
+    WatertightRay wr = watertight_ray(origin, direction);
+    vec3 inv_dir = safe_inverse(direction);
+    if (intersect_box(origin, inv_dir, nodes[0].bounds_min, nodes[0].bounds_max, t_min, t_max) < 0.0)
+        return false;
+
+    uint stack[RS_BVH_STACK_SIZE];
+    uint stack_size = 0u;
+    uint node = 0u;
+    bool found = false;
+    while (true) {
+        BvhNode n = nodes[node];
+        if (n.count > 0u) {
+            for (uint i = n.first; i < n.first + n.count; ++i) {
+                Triangle tri = triangles[i];
+                float t;
+                vec3 bary;
+                if (intersect_triangle(wr, tri.v0, tri.v1, tri.v2, t_min, hit.t, t, bary)) {
+                    hit.t = t;
+                    hit.triangle = i;
+                    hit.bary = bary;
+                    found = true;
+                    if (any_hit)
+                        return true;
+                }
+            }
+        } else {
+            uint left = node + 1u;
+            uint right = n.first;
+            float t_left = intersect_box(origin, inv_dir, nodes[left].bounds_min, nodes[left].bounds_max, t_min, hit.t);
+            float t_right = intersect_box(origin, inv_dir, nodes[right].bounds_min, nodes[right].bounds_max, t_min, hit.t);
+            if (t_left >= 0.0 && t_right >= 0.0) {
+                bool left_first = t_left <= t_right;
+                stack[stack_size++] = left_first ? right : left;
+                node = left_first ? left : right;
+                continue;
+            }
+            if (t_left >= 0.0) {
+                node = left;
+                continue;
+            }
+            if (t_right >= 0.0) {
+                node = right;
+                continue;
+            }
+        }
+        if (stack_size == 0u)
+            break;
+        node = stack[--stack_size];
+    }
+    return found;
+}
+
+bool trace_closest(vec3 origin, vec3 direction, float t_min, float t_max, out Hit hit)
+{
+    return traverse(origin, direction, t_min, t_max, false, hit);
+}
+
+bool trace_any(vec3 origin, vec3 direction, float t_min, float t_max)
+{
+    Hit ignored;
+    return traverse(origin, direction, t_min, t_max, true, ignored);
+}
+
+#endif

@@ -1,0 +1,137 @@
+// The one definition of every structure that the host writes and the shaders read.
+//
+// This file is valid C++ (host side, with glm standing in for GLSL's vector types) and valid GLSL 4.60
+// (included by the compute shaders). Every member is a 4-byte scalar, a vec3 followed by a 4-byte scalar,
+// or a vec4/uvec4, so that the std430 (storage buffer) and std140 (uniform buffer) offsets equal the C++
+// offsets; the static_asserts at the end check this on the host.
+//
+// Conventions: world space is glTF's (right-handed, +Y up, metres). Directions stored here are unit
+// vectors. Radiance is in W sr^-1 m^-2 per RGB channel (linear Rec.709 primaries), point-light intensity
+// in W sr^-1 (glTF's candela, taken as radiometric), directional irradiance in W m^-2 (glTF's lux).
+#ifndef RAYSTACK_SHADERS_SHARED_LAYOUT_H
+#define RAYSTACK_SHADERS_SHARED_LAYOUT_H
+
+#ifdef __cplusplus
+#include <cstddef>
+#include <cstdint>
+#include <glm/glm.hpp>
+namespace rs::gpu {
+using uint = std::uint32_t;
+using glm::uvec4;
+using glm::vec3;
+using glm::vec4;
+#define RS_CONST(type, name, value) inline constexpr type name = value
+#else
+#define RS_CONST(type, name, value) const type name = value
+#endif
+
+// Descriptor set 0 bindings, shared by every integrator.
+RS_CONST(uint, RS_BINDING_FRAME, 0u);        // uniform FrameParams
+RS_CONST(uint, RS_BINDING_NODES, 1u);        // BvhNode[]
+RS_CONST(uint, RS_BINDING_TRIANGLES, 2u);    // Triangle[] in BVH leaf order
+RS_CONST(uint, RS_BINDING_SHADING, 3u);      // TriangleShading[] in the same order
+RS_CONST(uint, RS_BINDING_MATERIALS, 4u);    // Material[]
+RS_CONST(uint, RS_BINDING_LIGHTS, 5u);       // Light[]
+RS_CONST(uint, RS_BINDING_ACCUMULATION, 6u); // vec4[] per pixel: rgb radiance sum, w sample count
+RS_CONST(uint, RS_BINDING_COUNTERS, 7u);     // RenderCounters
+RS_CONST(uint, RS_BINDING_COUNT, 8u);
+
+// Compute workgroup size of every integrator: 8x8 = 64 invocations, a multiple of lavapipe's 8-wide and
+// NVIDIA's 32-wide subgroups.
+RS_CONST(uint, RS_WORKGROUP_SIZE_X, 8u);
+RS_CONST(uint, RS_WORKGROUP_SIZE_Y, 8u);
+
+// Depth of the per-invocation BVH traversal stack. A node is pushed only for the farther child, so the
+// stack holds at most the tree depth; the builder refuses trees deeper than this.
+RS_CONST(uint, RS_BVH_STACK_SIZE, 64u);
+
+// A flattened BVH node, 32 bytes, depth-first order: an inner node's first child is the next node.
+//   count == 0: inner node, `first` is the index of the second child.
+//   count  > 0: leaf, triangles [first, first + count) of the leaf-ordered triangle array.
+struct BvhNode {
+    vec3 bounds_min;
+    uint first;
+    vec3 bounds_max;
+    uint count;
+};
+
+// A triangle as the traversal loop reads it, 48 bytes: the three world-space vertices.
+struct Triangle {
+    vec3 v0;
+    uint material; // index into Material[]
+    vec3 v1;
+    uint source;   // index of the triangle in the scene's flattened order, for tests and picking
+    vec3 v2;
+    uint flags;    // RS_TRIANGLE_* bits
+};
+RS_CONST(uint, RS_TRIANGLE_HAS_NORMALS, 1u);
+
+// Per-vertex data only the shading stage reads, 48 bytes: unit shading normals (w unused).
+struct TriangleShading {
+    vec4 n0;
+    vec4 n1;
+    vec4 n2;
+};
+
+// The material record every loader's material maps into (host/scene/material.h documents the mapping).
+struct Material {
+    vec4 ambient;  // rgb: ka, ambient reflectance; w unused
+    vec4 diffuse;  // rgb: kd, diffuse reflectance; w: Phong exponent q
+    vec4 specular; // rgb: ks, specular reflectance; w unused
+    vec4 emission; // rgb: emitted radiance; w: 1 if it emits from both faces, 0 front face only
+};
+
+RS_CONST(uint, RS_LIGHT_POINT, 0u);
+RS_CONST(uint, RS_LIGHT_SPOT, 1u);
+RS_CONST(uint, RS_LIGHT_DIRECTIONAL, 2u);
+
+// A punctual light, 80 bytes (KHR_lights_punctual semantics).
+struct Light {
+    vec4 position;  // xyz: world position (point, spot); w: range, 0 = infinite
+    vec4 direction; // xyz: unit direction the light travels (spot, directional); w unused
+    vec4 intensity; // rgb: colour x intensity, W sr^-1 (point, spot) or W m^-2 (directional); w unused
+    vec4 cone;      // spot: x = cos(outer cone angle), y = 1 / max(cos(inner) - cos(outer), 1e-4)
+    uvec4 kind;     // x: RS_LIGHT_*
+};
+
+// Per-render constants (uniform buffer).
+struct FrameParams {
+    vec4 camera_origin;  // xyz: world position of the pinhole
+    vec4 camera_right;   // xyz: world right axis scaled by tan(yfov / 2) * aspect
+    vec4 camera_up;      // xyz: world up axis scaled by tan(yfov / 2)
+    vec4 camera_forward; // xyz: unit viewing direction (the camera's -Z)
+    vec4 ambient;        // rgb: ambient intensity the ka term is multiplied with; w: ray offset scale
+    uvec4 image;         // x: width, y: height, z: light count, w: triangle count
+    uvec4 options;       // x: seed, y: RS_FRAME_* flags, z, w unused
+};
+RS_CONST(uint, RS_FRAME_JITTER, 1u); // jitter sample positions over the pixel (box filter)
+
+// Per-dispatch values (push constants): which tile and which samples.
+struct DispatchParams {
+    uvec4 tile;    // x, y: first pixel; z, w: tile width and height
+    uvec4 samples; // x: index of the first sample; y: samples per pixel in this dispatch
+};
+
+// Statistics the shaders count with atomics. 64-bit counts are kept as (low, high) pairs because 64-bit
+// atomics are optional in Vulkan 1.2.
+struct RenderCounters {
+    uvec4 rays;      // x, y: rays traced (low, high word); z, w unused
+    uvec4 nonfinite; // x: samples whose radiance was NaN or infinite (dropped, not accumulated)
+};
+
+#ifdef __cplusplus
+static_assert(sizeof(RenderCounters) == 32);
+static_assert(sizeof(BvhNode) == 32 && offsetof(BvhNode, first) == 12 && offsetof(BvhNode, bounds_max) == 16 &&
+              offsetof(BvhNode, count) == 28);
+static_assert(sizeof(Triangle) == 48 && offsetof(Triangle, material) == 12 && offsetof(Triangle, v1) == 16 &&
+              offsetof(Triangle, source) == 28 && offsetof(Triangle, v2) == 32 && offsetof(Triangle, flags) == 44);
+static_assert(sizeof(TriangleShading) == 48);
+static_assert(sizeof(Material) == 64 && offsetof(Material, emission) == 48);
+static_assert(sizeof(Light) == 80 && offsetof(Light, kind) == 64);
+static_assert(sizeof(FrameParams) == 112 && offsetof(FrameParams, image) == 80 && offsetof(FrameParams, options) == 96);
+static_assert(sizeof(DispatchParams) == 32);
+} // namespace rs::gpu
+#endif
+
+#undef RS_CONST
+#endif

@@ -1,0 +1,27 @@
+// Helpers shared by the test binaries: where the data lives, scratch folders, running the raystack binary.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace rs::test {
+
+std::filesystem::path source_dir();
+// ../shared beside the checkout, or nullopt when it is absent (tests then GTEST_SKIP).
+std::optional<std::filesystem::path> shared_dir();
+// Debian's assimp-testmodels glTF 2.0 folder, or nullopt when it is absent.
+std::optional<std::filesystem::path> assimp_gltf_dir();
+// A fresh, empty folder for the current test.
+std::filesystem::path scratch_dir();
+
+struct CommandResult {
+    int exit_code = -1;
+    std::string out;
+    std::string err;
+};
+// Runs the built raystack binary with the given arguments (no shell), capturing stdout and stderr.
+CommandResult run_raystack(const std::vector<std::string>& args);
+
+} // namespace rs::test
