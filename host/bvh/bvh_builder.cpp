@@ -10,10 +10,13 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <limits>
+#include <system_error>
+#include <thread>
 #include <vector>
 
 namespace rs {
@@ -23,6 +26,7 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr std::uint32_t kNoParent = std::numeric_limits<std::uint32_t>::max();
 constexpr int kMaxBins = 256;
 constexpr std::uint32_t kMaxDepth = gpu::RS_BVH_STACK_SIZE;
+constexpr std::uint32_t kParallelMin = 1u << 16; // below this, starting threads costs more than it saves
 
 struct Box {
     glm::vec3 lo{kInf};
@@ -258,60 +262,45 @@ bool finite(const glm::vec3& v)
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 
-} // namespace
+struct Settings {
+    int bins;
+    std::uint32_t max_leaf;
+    double traversal_cost;
+    double triangle_cost;
+};
 
-Bvh build_bvh(std::span<const glm::vec3> positions, const BvhBuildOptions& options)
+// A subtree left for later: the placeholder node standing for it, and the task that builds it.
+struct Deferred {
+    std::uint32_t node;
+    Task task;
+    std::vector<gpu::BvhNode> nodes; // the subtree, with indices relative to its own root
+};
+
+// Builds the subtree of `root` into nodes (indices relative to nodes' start). With `deferred` given, tasks
+// of at most defer_size primitives become placeholder nodes recorded there instead of being expanded.
+void build_subtree(std::vector<PrimRef>& refs, const Task& root, const Settings& settings,
+                   std::vector<gpu::BvhNode>& nodes, std::uint32_t defer_size, std::vector<Deferred>* deferred)
 {
-    const int bins = std::clamp(options.bins, 2, kMaxBins);
-    const std::uint32_t max_leaf = std::uint32_t(std::max(options.max_leaf_size, 1));
-    const double traversal_cost = options.traversal_cost;
-    const double triangle_cost = options.triangle_cost;
-
-    // Triangles with a non-finite vertex are left out: they cannot be hit (the watertight test yields NaN
-    // or no hit) and their bounds would poison every box above them.
-    const std::size_t triangle_count = positions.size() / 3;
-    std::vector<PrimRef> refs;
-    refs.reserve(triangle_count);
-    Task root{0, 0, 1, kNoParent, Box{}, Box{}};
-    for (std::size_t t = 0; t < triangle_count; ++t) {
-        const glm::vec3& a = positions[3 * t];
-        const glm::vec3& b = positions[3 * t + 1];
-        const glm::vec3& c = positions[3 * t + 2];
-        if (!finite(a) || !finite(b) || !finite(c))
-            continue;
-        PrimRef r;
-        r.lo = glm::min(a, glm::min(b, c));
-        r.hi = glm::max(a, glm::max(b, c));
-        r.id = std::uint32_t(t);
-        r.centroid = r.lo * 0.5f + r.hi * 0.5f;
-        root.bounds.grow(Box{r.lo, r.hi});
-        root.centroids.grow(r.centroid);
-        refs.push_back(r);
-    }
-
-    Bvh bvh;
-    if (refs.empty()) {
-        bvh.nodes.push_back(gpu::BvhNode{glm::vec3(0.0f), 0u, glm::vec3(0.0f), 0u});
-        return bvh;
-    }
-    root.end = std::uint32_t(refs.size());
-    bvh.nodes.reserve(refs.size());
-
+    const std::uint32_t max_leaf = settings.max_leaf;
     std::vector<Task> stack;
     stack.push_back(root);
     while (!stack.empty()) {
         Task task = stack.back();
         stack.pop_back();
 
-        const std::uint32_t index = std::uint32_t(bvh.nodes.size());
-        bvh.nodes.push_back(gpu::BvhNode{task.bounds.lo, 0u, task.bounds.hi, 0u});
+        const std::uint32_t index = std::uint32_t(nodes.size());
+        nodes.push_back(gpu::BvhNode{task.bounds.lo, 0u, task.bounds.hi, 0u});
         if (task.parent != kNoParent)
-            bvh.nodes[task.parent].first = index;
+            nodes[task.parent].first = index;
 
         const std::uint32_t n = task.end - task.begin;
+        if (deferred && n <= defer_size) {
+            deferred->push_back(Deferred{index, task, {}});
+            continue;
+        }
         auto make_leaf = [&] {
-            bvh.nodes[index].first = task.begin;
-            bvh.nodes[index].count = n;
+            nodes[index].first = task.begin;
+            nodes[index].count = n;
         };
         if (n == 1 || task.depth >= kMaxDepth) { // the depth rule guarantees n <= max_leaf here
             make_leaf();
@@ -319,7 +308,7 @@ Bvh build_bvh(std::span<const glm::vec3> positions, const BvhBuildOptions& optio
         }
 
         const bool sweep = n <= kSweepMax;
-        const Binner binner(task.centroids, bins);
+        const Binner binner(task.centroids, settings.bins);
         std::array<std::uint32_t, kSweepMax> sweep_order;
         Split split;
         if (sweep)
@@ -330,8 +319,8 @@ Bvh build_bvh(std::span<const glm::vec3> positions, const BvhBuildOptions& optio
         if (n <= max_leaf) {
             // Leaf versus split, both in units of area(node) x cost (MacDonald and Booth 1990).
             const double node_area = area(task.bounds);
-            const double leaf = triangle_cost * n * node_area;
-            const double inner = traversal_cost * node_area + triangle_cost * split.cost;
+            const double leaf = settings.triangle_cost * n * node_area;
+            const double inner = settings.traversal_cost * node_area + settings.triangle_cost * split.cost;
             if (split.axis < 0 || leaf <= inner) {
                 make_leaf();
                 continue;
@@ -378,6 +367,113 @@ Bvh build_bvh(std::span<const glm::vec3> positions, const BvhBuildOptions& optio
         }
         stack.push_back(right);
         stack.push_back(left); // popped next, so it becomes node index + 1
+    }
+}
+
+// Builds the deferred subtrees on all hardware threads. They own disjoint ranges of refs, so they partition
+// it concurrently without locks; the result does not depend on the thread count or scheduling.
+void build_deferred(std::vector<PrimRef>& refs, const Settings& settings, std::vector<Deferred>& deferred)
+{
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+        for (std::size_t i; (i = next.fetch_add(1)) < deferred.size();)
+            build_subtree(refs, deferred[i].task, settings, deferred[i].nodes, 0, nullptr);
+    };
+    const unsigned helpers = std::min(std::max(std::thread::hardware_concurrency(), 1u), 16u) - 1;
+    std::vector<std::thread> threads;
+    try {
+        for (unsigned t = 0; t < helpers; ++t)
+            threads.emplace_back(work);
+    } catch (const std::system_error&) {
+        // Fewer threads than asked for: the ones running, this one included, share all the work.
+    }
+    work();
+    for (std::thread& t : threads)
+        t.join();
+}
+
+// Replaces each placeholder of the top tree by its subtree. Both are depth first and a placeholder is a
+// single node, so splicing the subtrees in place keeps the whole array depth first; only indices shift.
+std::vector<gpu::BvhNode> splice(const std::vector<gpu::BvhNode>& top, std::vector<Deferred>& deferred)
+{
+    std::sort(deferred.begin(), deferred.end(), [](const Deferred& a, const Deferred& b) { return a.node < b.node; });
+    std::vector<std::uint32_t> final_index(top.size());
+    std::uint32_t shift = 0;
+    std::size_t d = 0;
+    for (std::uint32_t i = 0; i < top.size(); ++i) {
+        final_index[i] = i + shift;
+        if (d < deferred.size() && deferred[d].node == i)
+            shift += std::uint32_t(deferred[d++].nodes.size()) - 1;
+    }
+    std::vector<gpu::BvhNode> nodes(top.size() + shift);
+    d = 0;
+    for (std::uint32_t i = 0; i < top.size(); ++i) {
+        const std::uint32_t base = final_index[i];
+        if (d < deferred.size() && deferred[d].node == i) {
+            for (std::size_t k = 0; k < deferred[d].nodes.size(); ++k) {
+                gpu::BvhNode node = deferred[d].nodes[k];
+                if (node.count == 0)
+                    node.first += base;
+                nodes[base + k] = node;
+            }
+            std::vector<gpu::BvhNode>().swap(deferred[d++].nodes);
+        } else {
+            gpu::BvhNode node = top[i];
+            node.first = final_index[node.first]; // top nodes are all inner nodes
+            nodes[base] = node;
+        }
+    }
+    return nodes;
+}
+
+} // namespace
+
+Bvh build_bvh(std::span<const glm::vec3> positions, const BvhBuildOptions& options)
+{
+    const Settings settings{std::clamp(options.bins, 2, kMaxBins), std::uint32_t(std::max(options.max_leaf_size, 1)),
+                            options.traversal_cost, options.triangle_cost};
+
+    // Triangles with a non-finite vertex are left out: they cannot be hit (the watertight test yields NaN
+    // or no hit) and their bounds would poison every box above them.
+    const std::size_t triangle_count = positions.size() / 3;
+    std::vector<PrimRef> refs;
+    refs.reserve(triangle_count);
+    Task root{0, 0, 1, kNoParent, Box{}, Box{}};
+    for (std::size_t t = 0; t < triangle_count; ++t) {
+        const glm::vec3& a = positions[3 * t];
+        const glm::vec3& b = positions[3 * t + 1];
+        const glm::vec3& c = positions[3 * t + 2];
+        if (!finite(a) || !finite(b) || !finite(c))
+            continue;
+        PrimRef r;
+        r.lo = glm::min(a, glm::min(b, c));
+        r.hi = glm::max(a, glm::max(b, c));
+        r.id = std::uint32_t(t);
+        r.centroid = r.lo * 0.5f + r.hi * 0.5f;
+        root.bounds.grow(Box{r.lo, r.hi});
+        root.centroids.grow(r.centroid);
+        refs.push_back(r);
+    }
+
+    Bvh bvh;
+    if (refs.empty()) {
+        bvh.nodes.push_back(gpu::BvhNode{glm::vec3(0.0f), 0u, glm::vec3(0.0f), 0u});
+        return bvh;
+    }
+    root.end = std::uint32_t(refs.size());
+
+    // Large inputs: build the top levels here, then the subtrees below them in parallel. Subtrees of at
+    // most 1/32 of the input give enough pieces to balance uneven SAH splits across threads.
+    const std::uint32_t n = root.end;
+    if (n >= kParallelMin && std::thread::hardware_concurrency() > 1) {
+        std::vector<gpu::BvhNode> top;
+        std::vector<Deferred> deferred;
+        build_subtree(refs, root, settings, top, n / 32, &deferred);
+        build_deferred(refs, settings, deferred);
+        bvh.nodes = splice(top, deferred);
+    } else {
+        bvh.nodes.reserve(n);
+        build_subtree(refs, root, settings, bvh.nodes, 0, nullptr);
     }
 
     bvh.prim_order.resize(refs.size());

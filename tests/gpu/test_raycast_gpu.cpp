@@ -113,10 +113,10 @@ TEST_F(RaycastGpu, ImageLargerThanOneTileIsComplete)
     expect_matches_cpu(scene, Renderer::tile_size + 44, 20, 1);
 }
 
-TEST_F(RaycastGpu, PointLightIrradianceIsAnalytic)
+// A white quad at y = 0 under a point light at height 2, the foot point at the image centre; optionally a
+// small blocker at height `blocker_y` over the foot point, out of the camera's line of sight.
+Scene foot_point_scene(std::optional<float> blocker_y)
 {
-    // A white dielectric quad without specular layer (ks = 0) under a point
-    // light straight above at height h: the pixel seeing the foot point shows ka + kd I / h^2 (n.l = 1).
     Scene scene;
     Material white;
     white.base_color = glm::vec3(1.0f);
@@ -124,11 +124,35 @@ TEST_F(RaycastGpu, PointLightIrradianceIsAnalytic)
     white.specular = 0.0f;
     scene.materials = {white};
     test::add_mesh(scene, test::quad_mesh({-10, 0, 10}, {20, 0, 0}, {0, 0, -20}, 0));
+    if (blocker_y)
+        test::add_mesh(scene, test::quad_mesh({-0.05f, *blocker_y, -0.05f}, {0.1f, 0, 0}, {0, 0, 0.1f}, 0));
     Light light;
     light.position = {0.0f, 2.0f, 0.0f};
     light.intensity = 8.0f;
     scene.lights = {light};
-    scene.camera = test::look_at({0.0f, 5.0f, 0.001f}, {0.0f, 0.0f, 0.0f}, {0, 0, -1}, 30.0f);
+    scene.camera = test::look_at({0.0f, 5.0f, 3.0f}, {0.0f, 0.0f, 0.0f}, {0, 1, 0}, 10.0f);
+    return scene;
+}
+
+TEST_F(RaycastGpu, ShadowRaysStopAtTheLight)
+{
+    // A blocker just below the light shadows the foot point; one just above it does not.
+    for (float y : {1.95f, 2.05f}) {
+        Scene scene = foot_point_scene(y);
+        PackedScene packed = pack_scene(scene);
+        gpu::FrameParams frame = make_frame_params(*scene.camera, packed, 33, 33, 0u, false);
+        Image image = render(packed, frame, 1, 1);
+        float ka = packed.materials[0].ambient.x, kd = packed.materials[0].diffuse.x;
+        // The centre pixel sees the floor at the origin: n.l = 1, distance 2.
+        float expected = y < 2.0f ? ka : ka + kd * 8.0f / 4.0f;
+        EXPECT_NEAR(image.at(16, 16).x, expected, 1e-3f) << "blocker at height " << y;
+    }
+}
+
+TEST_F(RaycastGpu, PointLightIrradianceIsAnalytic)
+{
+    // Without blocker: the centre pixel shows ka Ia + kd I / h^2 with I = 8 W/sr, h = 2 m, n.l = 1.
+    Scene scene = foot_point_scene(std::nullopt);
     PackedScene packed = pack_scene(scene);
     gpu::FrameParams frame = make_frame_params(*scene.camera, packed, 33, 33, 0u, false);
     Image image = render(packed, frame, 1, 1);

@@ -28,6 +28,12 @@ std::optional<std::filesystem::path> assimp_gltf_dir()
     return std::nullopt;
 }
 
+// Everything one test process writes lives under one folder.
+static std::filesystem::path process_dir()
+{
+    return std::filesystem::temp_directory_path() / ("raystack-test-" + std::to_string(getpid()));
+}
+
 std::filesystem::path scratch_dir()
 {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -35,7 +41,7 @@ std::filesystem::path scratch_dir()
     for (char& c : name)
         if (c == '/')
             c = '_';
-    std::filesystem::path p = std::filesystem::temp_directory_path() / ("raystack-test-" + std::to_string(getpid())) / name;
+    std::filesystem::path p = process_dir() / name;
     std::filesystem::remove_all(p);
     std::filesystem::create_directories(p);
     return p;
@@ -51,7 +57,7 @@ static std::string slurp(const std::filesystem::path& p)
 
 CommandResult run_raystack(const std::vector<std::string>& args)
 {
-    std::filesystem::path dir = scratch_dir().parent_path() / "commands";
+    std::filesystem::path dir = process_dir() / "commands";
     std::filesystem::create_directories(dir);
     static int counter = 0;
     std::filesystem::path out = dir / ("out" + std::to_string(counter) + ".txt");

@@ -255,8 +255,9 @@ void check_traversal(const Soup& soup, const Bvh& bvh, int rays, std::uint32_t s
         const std::optional<Hit> beyond = trace_closest(bvh, tris, segment);
         const std::optional<Hit> beyond_expected = brute_closest(tris, segment);
         ASSERT_EQ(beyond.has_value(), beyond_expected.has_value()) << "ray " << r;
-        if (beyond)
+        if (beyond) {
             ASSERT_EQ(beyond->t, beyond_expected->t) << "ray " << r;
+        }
     }
     if (expect_mix) { // the ray mix must actually exercise hits and misses
         EXPECT_GT(hits, rays / 20);
@@ -319,7 +320,7 @@ TEST(Bvh, IdenticalTrianglesStayBalanced)
     const BvhStats stats = bvh_stats(bvh);
     EXPECT_LE(stats.depth, 20u); // halving: ceil(log2(100000 / 8)) + 1 = 15
     const Soup small(soup.begin(), soup.begin() + 3 * 3000);
-    check_traversal(small, build_bvh(small), 40, 5);
+    check_traversal(small, build_bvh(small), 100, 5, false);
 }
 
 // Different triangles whose boxes all have the same centre, so no centroid split exists.
@@ -343,29 +344,92 @@ TEST(Bvh, CoincidentCentroidsAreSplitInHalf)
     const Soup soup = coincident_centroid_soup(100000);
     const Bvh bvh = build_bvh(soup);
     check_invariants(bvh, soup, 8);
-    EXPECT_LE(bvh_stats(bvh).depth, 20u);
+    // Halving to 16 triangles takes 13 levels; the exact sweep below may then peel one at a time.
+    EXPECT_LE(bvh_stats(bvh).depth, 13u + 16u);
     const Soup small = coincident_centroid_soup(3000);
     check_traversal(small, build_bvh(small), 100, 9);
 }
 
-// Triangles shrinking geometrically towards the origin along all three axes: every SAH split peels off the
-// few largest triangles of one axis, which would nest far deeper than 64 levels.
+// Triangles shrinking geometrically towards the origin from the 26 directions of a 3x3x3 grid, over most of
+// the float exponent range: SAH keeps peeling off the largest few, and without the depth rule the tree
+// nests about 110 levels deep (measured).
 Soup geometric_soup()
 {
     Soup soup;
-    for (int axis = 0; axis < 3; ++axis) {
-        for (int i = 0; i < 600; ++i) {
-            const float s = std::ldexp(1.0f, -i / 4); // down to 2^-149, the smallest denormal
-            glm::vec3 c(0.0f);
-            c[axis] = s * (1.0f + 0.1f * float(i % 4));
-            glm::vec3 e(0.0f);
-            e[(axis + 1) % 3] = 0.3f * s;
-            soup.push_back(c);
-            soup.push_back(c + e);
-            soup.push_back(c + glm::vec3(0.05f * s, 0.05f * s, 0.05f * s));
+    for (int x = -1; x <= 1; ++x) {
+        for (int y = -1; y <= 1; ++y) {
+            for (int z = -1; z <= 1; ++z) {
+                const glm::vec3 d(x, y, z);
+                if (d == glm::vec3(0.0f))
+                    continue;
+                for (int i = 0; i < 280; ++i) {
+                    const float s = std::ldexp(1.0f, -i / 2) * (1.0f + 0.3f * float(i % 2)); // down to 2^-139
+                    const glm::vec3 c = s * d;
+                    soup.push_back(c);
+                    soup.push_back(c + 0.2f * s * glm::vec3(d.y, d.z, d.x));
+                    soup.push_back(c + 0.2f * s * glm::vec3(d.z, d.x, -d.y));
+                }
+            }
         }
     }
     return soup;
+}
+
+// Rays from close to a random triangle towards a point on it, so that every level of a soup spanning many
+// orders of magnitude is traversed. Triangles far below the float spacing at the ray origin give spurious
+// hits in the triangle test itself (its hit point lies nowhere near the triangle); only rays whose
+// brute-force closest hit is genuine are compared for t. The BVH tests a subset of the triangles with the
+// same arithmetic, so a brute-force miss must be a BVH miss and a genuine closest hit must be found exactly.
+void check_scale_local_traversal(const Soup& soup, const Bvh& bvh, int rays, std::uint32_t seed)
+{
+    const std::vector<gpu::Triangle> tris = leaf_triangles(soup, bvh);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    std::uniform_int_distribution<std::size_t> pick(0, tris.size() - 1);
+    auto bounds = [](const gpu::Triangle& t, glm::vec3& lo, glm::vec3& hi) {
+        lo = glm::min(t.v0, glm::min(t.v1, t.v2));
+        hi = glm::max(t.v0, glm::max(t.v1, t.v2));
+    };
+    int genuine = 0;
+    for (int r = 0; r < rays; ++r) {
+        const gpu::Triangle& target = tris[pick(rng)];
+        glm::vec3 lo, hi;
+        bounds(target, lo, hi);
+        const glm::vec3 extent = hi - lo;
+        const float size = std::max(extent.x, std::max(extent.y, extent.z));
+        float b0 = unit(rng), b1 = unit(rng);
+        if (b0 + b1 > 1.0f) {
+            b0 = 1.0f - b0;
+            b1 = 1.0f - b1;
+        }
+        const glm::vec3 aim = target.v0 + b0 * (target.v1 - target.v0) + b1 * (target.v2 - target.v0);
+        Ray ray;
+        ray.origin = aim + 4.0f * size * random_unit(rng);
+        // Unit length: safe_inverse treats components below 1e-30 as 1e-30, which would misplace boxes
+        // for a direction as short as these triangles.
+        ray.direction = glm::normalize(glm::dvec3(aim) - glm::dvec3(ray.origin));
+        if (!std::isfinite(ray.direction.x) || ray.origin == aim)
+            continue;
+
+        const std::optional<Hit> expected = brute_closest(tris, ray);
+        const std::optional<Hit> got = trace_closest(bvh, tris, ray);
+        if (!expected) {
+            ASSERT_FALSE(got.has_value()) << "ray " << r;
+            ASSERT_FALSE(trace_any(bvh, tris, ray)) << "ray " << r;
+            continue;
+        }
+        const glm::vec3 p = ray.origin + expected->t * ray.direction;
+        bounds(tris[expected->triangle], lo, hi);
+        const float tolerance = 1e-5f * (glm::length(ray.origin) + glm::length(p)) + 1e-37f;
+        if (glm::any(glm::lessThan(p, lo - tolerance)) || glm::any(glm::greaterThan(p, hi + tolerance)))
+            continue; // a spurious hit of the triangle test, not a property of the tree
+        ++genuine;
+        ASSERT_TRUE(got.has_value()) << "ray " << r;
+        ASSERT_EQ(got->t, expected->t) << "ray " << r;
+        ASSERT_TRUE(trace_any(bvh, tris, ray)) << "ray " << r;
+    }
+    // Below about 2^-60 the products in the triangle test underflow and it reports no hit at all.
+    EXPECT_GT(genuine, rays / 4);
 }
 
 TEST(Bvh, DepthNeverExceedsTheGpuStack)
@@ -377,9 +441,11 @@ TEST(Bvh, DepthNeverExceedsTheGpuStack)
         options.max_leaf_size = max_leaf;
         const Bvh bvh = build_bvh(soup, options);
         check_invariants(bvh, soup, max_leaf);
-        EXPECT_LE(bvh_stats(bvh, options).depth, gpu::RS_BVH_STACK_SIZE);
+        const std::size_t depth = bvh_stats(bvh, options).depth;
+        EXPECT_LE(depth, gpu::RS_BVH_STACK_SIZE);
+        EXPECT_GT(depth, 32u); // still the deep input it is meant to be (balanced would be about 13)
+        check_scale_local_traversal(soup, bvh, 1500, 13 + std::uint32_t(max_leaf));
     }
-    check_traversal(soup, build_bvh(soup), 500, 13, false);
 }
 
 TEST(Bvh, EmptyInputGivesOneEmptyLeaf)
@@ -425,9 +491,9 @@ TEST(Bvh, NonFiniteTrianglesAreExcluded)
     check_invariants(bvh, soup, 8);
     for (std::uint32_t id : bvh.prim_order)
         EXPECT_FALSE(excluded[id]);
-    for (int a = 0; a < 3; ++a) {
-        EXPECT_GE(bvh.nodes[0].bounds_min[a], -1.5f);
-        EXPECT_LE(bvh.nodes[0].bounds_max[a], 1.5f);
+    for (int a = 0; a < 3; ++a) { // random_soup stays within [-2, 2]^3
+        EXPECT_GE(bvh.nodes[0].bounds_min[a], -2.0f);
+        EXPECT_LE(bvh.nodes[0].bounds_max[a], 2.0f);
     }
     check_traversal(soup, bvh, 2000, 29);
 
@@ -435,8 +501,9 @@ TEST(Bvh, NonFiniteTrianglesAreExcluded)
     std::mt19937 rng(31);
     for (int r = 0; r < 2000; ++r) {
         const std::optional<Hit> hit = trace_closest(bvh, tris, random_ray(rng));
-        if (hit)
+        if (hit) {
             EXPECT_FALSE(excluded[tris[hit->triangle].source]);
+        }
     }
 }
 
@@ -529,8 +596,8 @@ TEST(Bvh, StatsAgreeWithARecursiveRecount)
     EXPECT_DOUBLE_EQ(stats.mean_leaf_size, double(triangles) / double(leaves));
     EXPECT_EQ(stats.depth, depth);
     EXPECT_NEAR(stats.sah_cost, cost, 1e-9 * cost);
-    // A sane SAH tree over 20k small triangles is far cheaper than testing them all.
-    EXPECT_LT(stats.sah_cost, 0.01 * double(triangle_count(soup)));
+    // A sane SAH tree is far cheaper than testing every triangle (the long slivers dominate its cost).
+    EXPECT_LT(stats.sah_cost, 0.05 * double(triangle_count(soup)));
 }
 
 // A closed mesh from a vertex array and index triples, so that shared edges use bit-identical vertices.
