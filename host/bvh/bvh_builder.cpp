@@ -5,7 +5,9 @@
 // Nodes are emitted directly in depth-first order: a task stack always pops the first child right after its
 // parent, so the first child lands at parent + 1 and only the second child's index has to be patched into
 // the parent later. This needs no temporary pointer tree and no recursion, so degenerate inputs that give
-// long chains cannot overflow the call stack.
+// long chains cannot overflow the call stack. Large inputs build their top levels first and the subtrees
+// below them on several threads, each into its own array, spliced together afterwards; the tree is the same
+// as a single-threaded build's.
 #include "bvh/bvh.h"
 
 #include <algorithm>
@@ -17,6 +19,7 @@
 #include <limits>
 #include <system_error>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace rs {
@@ -243,7 +246,7 @@ std::uint32_t partition(std::vector<PrimRef>& refs, std::uint32_t begin, std::ui
         }
         if (i >= j)
             break;
-        std::swap(refs[i], refs[j - 1]); // refs[i] now goes right and refs[j - 1] left; the loops take them
+        std::swap(refs[i], refs[j - 1]); // now refs[i] goes left and refs[j - 1] right; the loops take them
     }
     return i;
 }
@@ -295,7 +298,9 @@ void build_subtree(std::vector<PrimRef>& refs, const Task& root, const Settings&
 
         const std::uint32_t n = task.end - task.begin;
         if (deferred && n <= defer_size) {
-            deferred->push_back(Deferred{index, task, {}});
+            Deferred later{index, task, {}};
+            later.task.parent = kNoParent; // its root is node 0 of its own array; splice links it
+            deferred->push_back(std::move(later));
             continue;
         }
         auto make_leaf = [&] {
@@ -419,7 +424,8 @@ std::vector<gpu::BvhNode> splice(const std::vector<gpu::BvhNode>& top, std::vect
             std::vector<gpu::BvhNode>().swap(deferred[d++].nodes);
         } else {
             gpu::BvhNode node = top[i];
-            node.first = final_index[node.first]; // top nodes are all inner nodes
+            if (node.count == 0) // a leaf (possible with a very large max_leaf_size) keeps its slot offset
+                node.first = final_index[node.first];
             nodes[base] = node;
         }
     }

@@ -32,7 +32,8 @@ std::optional<Hit> trace_closest(const Bvh& bvh, std::span<const gpu::Triangle> 
 bool trace_any(const Bvh& bvh, std::span<const gpu::Triangle> triangles, const Ray& ray);
 
 // The reciprocal direction the slab test uses, with zero components replaced by a tiny value of the same
-// sign so that 0 * inf never yields NaN.
+// sign so that 0 * inf never yields NaN. Every component below 1e-30 in magnitude becomes +-1e-30, so a
+// direction must not be tiny as a whole (keep it near unit length) or the boxes it sees are misplaced.
 glm::vec3 safe_inverse(glm::vec3 direction);
 
 } // namespace rs

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <optional>
 #include <sstream>
 #include <string_view>
@@ -14,6 +16,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
+#include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
 namespace rs {
@@ -389,7 +392,8 @@ private:
         if (!(c.perspective.yfov > 0.0) || !(c.perspective.yfov < glm::pi<double>()))
             fail(item("cameras", index) + ".perspective.yfov", "must be in (0, pi), is " + std::to_string(c.perspective.yfov));
         // 3.10.2: the view is the node's global transform with the scaling ignored. Orthonormalising keeps
-        // the viewing direction (-Z) exact and the up vector as close to +Y as the transform allows.
+        // the viewing direction (-Z) exact and the up vector as close to the node's +Y as it can be; right
+        // is rebuilt from the two, so a mirroring transform does not mirror the image.
         glm::dvec3 back(world[2]), up(world[1]);
         if (glm::length(back) == 0.0 || glm::length(glm::cross(up, back)) == 0.0)
             fail(place, "the transform of the camera node is singular");
@@ -453,6 +457,12 @@ private:
         return slot;
     }
 
+    struct ViewBytes {
+        const unsigned char* data;
+        std::size_t length;
+        std::size_t stride;
+    };
+
     // Elements of one accessor, tightly packed: stride and byteOffset resolved (3.6.2.4), sparse values
     // substituted (3.6.2.3), every byte range checked against its bufferView and buffer.
     std::vector<unsigned char> gather(std::size_t index, std::size_t element, bool vertex_attribute) const
@@ -463,7 +473,8 @@ private:
             fail(place, "count " + std::to_string(a.count) + " is too large");
         std::vector<unsigned char> out(a.count * element, 0);
         if (a.bufferView >= 0) {
-            auto [data, length, stride] = view(a.bufferView, place + ".bufferView");
+            const auto [data, length, view_stride] = view(a.bufferView, place + ".bufferView");
+            std::size_t stride = view_stride;
             if (!vertex_attribute || stride == 0)
                 stride = element; // 3.6.2.1: only vertex attributes may be interleaved.
             if (stride < element)
@@ -486,31 +497,26 @@ private:
                 fail(splace + ".indices", "unsupported componentType " + component_name(a.sparse.indices.componentType));
             if (a.sparse.indices.byteOffset < 0 || a.sparse.values.byteOffset < 0)
                 fail(splace, "negative byteOffset");
-            auto [idata, ilength, istride] = view(a.sparse.indices.bufferView, splace + ".indices.bufferView");
-            auto [vdata, vlength, vstride] = view(a.sparse.values.bufferView, splace + ".values.bufferView");
-            (void)istride;
-            (void)vstride;
+            // Sparse indices and values are tightly packed whatever their bufferViews say.
+            const ViewBytes iv = view(a.sparse.indices.bufferView, splace + ".indices.bufferView");
+            const ViewBytes vv = view(a.sparse.values.bufferView, splace + ".values.bufferView");
             auto ioffset = static_cast<std::size_t>(a.sparse.indices.byteOffset);
             auto voffset = static_cast<std::size_t>(a.sparse.values.byteOffset);
-            if (!fits(ioffset, isize, n, isize, ilength))
-                fail(splace + ".indices", "reads past the end of its bufferView");
-            if (!fits(voffset, element, n, element, vlength))
-                fail(splace + ".values", "reads past the end of its bufferView");
+            if (!fits(ioffset, isize, n, isize, iv.length))
+                fail(splace + ".indices", std::to_string(n) + " indices read past the end of " +
+                                              item("bufferViews", std::size_t(a.sparse.indices.bufferView)));
+            if (!fits(voffset, element, n, element, vv.length))
+                fail(splace + ".values", std::to_string(n) + " values read past the end of " +
+                                             item("bufferViews", std::size_t(a.sparse.values.bufferView)));
             for (std::size_t i = 0; i < n; ++i) {
-                std::uint32_t target = read_index(idata + ioffset + i * isize, isize);
+                std::uint32_t target = read_index(iv.data + ioffset + i * isize, isize);
                 if (target >= a.count)
                     fail(splace + ".indices", "index " + std::to_string(target) + " out of range for " + std::to_string(a.count) + " elements");
-                std::memcpy(out.data() + std::size_t(target) * element, vdata + voffset + i * element, element);
+                std::memcpy(out.data() + std::size_t(target) * element, vv.data + voffset + i * element, element);
             }
         }
         return out;
     }
-
-    struct ViewBytes {
-        const unsigned char* data;
-        std::size_t length;
-        std::size_t stride;
-    };
 
     ViewBytes view(int index, const std::string& place) const
     {
@@ -536,7 +542,8 @@ private:
                                                               component_name(a.componentType) + " " + type_name(a.type));
         std::vector<unsigned char> bytes = gather(i, 12, true);
         std::vector<glm::vec3> r(a.count);
-        std::memcpy(r.data(), bytes.data(), bytes.size());
+        if (!bytes.empty())
+            std::memcpy(r.data(), bytes.data(), bytes.size());
         return r;
     }
 
@@ -750,6 +757,49 @@ std::string first_line(const std::string& text)
     return {};
 }
 
+// When tinygltf rejects a file, the cause is often an extension the file requires and tinygltf cannot
+// read either (KHR_draco_mesh_compression leaves accessors without bufferViews, for one). Naming that
+// extension tells the user more than tinygltf's symptom does, so the JSON is looked at once more.
+std::optional<std::string> unsupported_required_extension(const std::filesystem::path& path, bool binary)
+{
+    std::ifstream in(path, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (binary) {
+        // 4.4.3.2: the JSON chunk comes first; its data follows the 12-byte header and its own 8-byte chunk header.
+        std::uint32_t length = 0;
+        if (bytes.size() < 20)
+            return std::nullopt;
+        std::memcpy(&length, bytes.data() + 12, 4);
+        if (length > bytes.size() - 20)
+            return std::nullopt;
+        bytes = bytes.substr(20, length);
+    }
+    nlohmann::json j = nlohmann::json::parse(bytes, nullptr, false);
+    if (!j.is_object() || !j.contains("extensionsRequired") || !j["extensionsRequired"].is_array())
+        return std::nullopt;
+    for (const nlohmann::json& e : j["extensionsRequired"])
+        if (e.is_string() && !is_supported(e.get<std::string>()))
+            return e.get<std::string>();
+    return std::nullopt;
+}
+
+// tinygltf quotes whole data URIs in some messages; a one-line error must stay readable.
+std::string abbreviated(std::string line)
+{
+    constexpr std::size_t keep = 16;
+    for (std::size_t at = line.find(";base64,"); at != std::string::npos; at = line.find(";base64,", at + 1)) {
+        std::size_t begin = at + 8, end = begin;
+        while (end < line.size() && (std::isalnum(static_cast<unsigned char>(line[end])) || line[end] == '+' || line[end] == '/' || line[end] == '='))
+            ++end;
+        if (end - begin > keep)
+            line.replace(begin + keep, end - begin - keep, "...");
+    }
+    constexpr std::size_t max_length = 300;
+    if (line.size() > max_length)
+        line = line.substr(0, max_length) + "...";
+    return line;
+}
+
 } // namespace
 
 Scene load_gltf(const std::filesystem::path& path, std::ostream& warnings)
@@ -767,10 +817,24 @@ Scene load_gltf(const std::filesystem::path& path, std::ostream& warnings)
     std::ifstream in(path, std::ios::binary);
     if (!in)
         throw SceneError(file + ": cannot open: " + std::strerror(errno));
-    std::array<char, 4> magic{};
-    in.read(magic.data(), magic.size());
-    const bool binary = in.gcount() == 4 && std::string_view(magic.data(), 4) == "glTF";
+    std::array<char, 12> header{};
+    in.read(header.data(), header.size());
+    const auto got = static_cast<std::size_t>(in.gcount());
     in.close();
+    if (got == 0)
+        throw SceneError(file + ": the file is empty");
+    const bool binary = got >= 4 && std::string_view(header.data(), 4) == "glTF";
+    if (binary) {
+        // The header's length field covers the whole file; a shorter file was cut off in transfer.
+        if (got < header.size())
+            throw SceneError(file + ": truncated binary glTF: the file has " + std::to_string(got) + " bytes, less than the 12-byte header");
+        std::uint32_t declared = 0;
+        std::memcpy(&declared, header.data() + 8, 4);
+        std::uintmax_t size = std::filesystem::file_size(path, ec);
+        if (!ec && size < declared)
+            throw SceneError(file + ": truncated binary glTF: the header declares " + std::to_string(declared) + " bytes, the file has " +
+                             std::to_string(size));
+    }
 
     tinygltf::TinyGLTF parser;
     parser.SetImageLoader(&ignore_image, nullptr);
@@ -779,13 +843,15 @@ Scene load_gltf(const std::filesystem::path& path, std::ostream& warnings)
     bool ok = binary ? parser.LoadBinaryFromFile(&model, &error, &warning, file)
                      : parser.LoadASCIIFromFile(&model, &error, &warning, file);
     if (!ok) {
-        std::string line = first_line(error);
+        if (std::optional<std::string> e = unsupported_required_extension(path, binary))
+            throw SceneError(file + ": extensionsRequired: extension " + *e + " is not supported");
+        std::string line = abbreviated(first_line(error));
         throw SceneError(file + ": " + (line.empty() ? std::string("cannot parse the glTF file") : line));
     }
     std::istringstream lines(warning);
     for (std::string line; std::getline(lines, line);)
         if (!first_line(line).empty())
-            warnings << file << ": " << first_line(line) << '\n';
+            warnings << file << ": " << abbreviated(first_line(line)) << '\n';
     return Loader(model, file, warnings).load();
 }
 

@@ -22,7 +22,7 @@
 //     kd  = base_color * (1 - metallic) * (1 - transmission) * (1 - specular * max_component(F0d))
 //   The last factor is the energy the dielectric's specular layer takes from the base (Appendix B's
 //   fresnel_mix); it makes kd exactly base_color for the specular-free diffuse materials of the reference
-//   scenes (specular = 0) and 0.96 base_color for the glTF default dielectric.
+//   scenes (specular = 0) and 0.96 base_color for a dielectric with the default specular layer and ior.
 //   No extra factor brightens a dielectric's highlight: 4% is what glass and plastic reflect. With the
 //   normalised lobe above the highlight's peak is F0 (q + 2) / 2 times a white diffuse surface's
 //   radiance, e.g. 0.64 for roughness 0.5 (q = 30), which is as visible as it physically is.
@@ -32,7 +32,7 @@
 //   surfaces", on the Phong distribution),
 //   and GGX and Beckmann agree near the peak for small alpha, where the highlight shape matters. The
 //   result is clamped to [1, 10000]: below 1 the lobe would not fall off at all (roughness 1 gives 0),
-//   above 10000 (roughness below ~0.1) a point light's highlight is smaller than a pixel anyway.
+//   above 10000 (roughness below 0.12) a point light's highlight is smaller than a pixel anyway.
 //
 //   ka = ambient_fraction * (kd + ks): under a uniform ambient radiance a surface reflects its total
 //   albedo, kd + ks, and ambient_fraction (5%) makes FrameParams::ambient = 1 a dim fill light that keeps

@@ -307,6 +307,21 @@ TEST(Bvh, OtherOptionsGiveValidTrees)
     }
 }
 
+TEST(Bvh, LargeLeavesNearTheRootAreValid)
+{
+    // A prohibitive traversal cost makes SAH stop at max_leaf_size, so leaves of thousands of triangles
+    // appear within the first levels of a large build.
+    const Soup soup = random_soup(100000, 37);
+    BvhBuildOptions options;
+    options.max_leaf_size = 5000;
+    options.traversal_cost = 1e6f;
+    const Bvh bvh = build_bvh(soup, options);
+    check_invariants(bvh, soup, options.max_leaf_size);
+    const BvhStats stats = bvh_stats(bvh, options);
+    EXPECT_GT(stats.min_leaf_size, 1000u);
+    EXPECT_LE(stats.max_leaf_size, 5000u);
+}
+
 TEST(Bvh, IdenticalTrianglesStayBalanced)
 {
     Soup soup;
@@ -407,7 +422,7 @@ void check_scale_local_traversal(const Soup& soup, const Bvh& bvh, int rays, std
         ray.origin = aim + 4.0f * size * random_unit(rng);
         // Unit length: safe_inverse treats components below 1e-30 as 1e-30, which would misplace boxes
         // for a direction as short as these triangles.
-        ray.direction = glm::normalize(glm::dvec3(aim) - glm::dvec3(ray.origin));
+        ray.direction = glm::vec3(glm::normalize(glm::dvec3(aim) - glm::dvec3(ray.origin)));
         if (!std::isfinite(ray.direction.x) || ray.origin == aim)
             continue;
 
