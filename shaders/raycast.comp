@@ -19,7 +19,7 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
     Surface s = surface_at(hit, direction);
     Material m = materials[s.material];
     vec3 v = -direction;
-    vec3 L = (s.front_face || m.emission.w > 0.5) ? m.emission.rgb : vec3(0.0);
+    vec3 L = (s.front_face || (m.flags.x & RS_MATERIAL_DOUBLE_SIDED) != 0u) ? m.emission.rgb : vec3(0.0);
     L += m.ambient.rgb * frame.ambient.rgb;
     vec3 shadow_origin = offset_ray_origin(s.position, s.geometric_normal);
     for (uint i = 0u; i < frame.image.z; ++i) {

@@ -24,6 +24,33 @@ gpu::Light to_gpu_light(const Light& light)
     return g;
 }
 
+std::vector<gpu::Emitter> build_emitters(const std::vector<gpu::Triangle>& triangles,
+                                         const std::vector<gpu::Material>& materials)
+{
+    // Power of a Lambertian emitter: pi x radiance x area (per face), taken in luminance (Rec. 709 Y).
+    std::vector<gpu::Emitter> emitters;
+    std::vector<double> power;
+    double total = 0.0;
+    for (std::uint32_t i = 0; i < triangles.size(); ++i) {
+        const gpu::Triangle& t = triangles[i];
+        glm::vec3 e(materials[t.material].emission);
+        float luminance = 0.2126f * e.r + 0.7152f * e.g + 0.0722f * e.b;
+        float area = 0.5f * glm::length(glm::cross(t.v1 - t.v0, t.v2 - t.v0));
+        if (!(luminance > 0.0f) || !(area > 0.0f) || !std::isfinite(area))
+            continue;
+        emitters.push_back({i, 0.0f, 0.0f, area});
+        power.push_back(double(luminance) * area);
+        total += power.back();
+    }
+    double running = 0.0;
+    for (std::size_t k = 0; k < emitters.size(); ++k) {
+        running += power[k];
+        emitters[k].pmf = float(power[k] / total);
+        emitters[k].cdf = k + 1 == emitters.size() ? 1.0f : float(running / total);
+    }
+    return emitters;
+}
+
 PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options)
 {
     PackedScene packed;
@@ -58,6 +85,7 @@ PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options)
         packed.materials.push_back(to_gpu_material(m));
     for (const Light& l : scene.lights)
         packed.lights.push_back(to_gpu_light(l));
+    packed.emitters = build_emitters(packed.triangles, packed.materials);
     return packed;
 }
 
@@ -74,8 +102,9 @@ gpu::FrameParams make_frame_params(const Camera& camera, const PackedScene& pack
     f.camera_up = glm::vec4(glm::normalize(glm::vec3(m[1])) * tan_half, 0.0f);
     f.camera_forward = glm::vec4(-glm::normalize(glm::vec3(m[2])), 0.0f);
     f.ambient = glm::vec4(1.0f, 1.0f, 1.0f, 0.0f);
+    f.lens = glm::vec4(camera.aperture_radius, camera.focus_distance, 0.0f, 0.0f);
     f.image = glm::uvec4(width, height, std::uint32_t(packed.lights.size()), std::uint32_t(packed.triangles.size()));
-    f.options = glm::uvec4(seed, jitter ? gpu::RS_FRAME_JITTER : 0u, 0u, 0u);
+    f.options = glm::uvec4(seed, jitter ? gpu::RS_FRAME_JITTER : 0u, std::uint32_t(packed.emitters.size()), 0u);
     return f;
 }
 

@@ -18,12 +18,18 @@ struct PackedScene {
     std::vector<gpu::TriangleShading> shading;  // same order
     std::vector<gpu::Material> materials;
     std::vector<gpu::Light> lights;
+    std::vector<gpu::Emitter> emitters;         // emissive triangles, chosen in proportion to power
     Bounds bounds;
 };
 
 PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options = {});
 
 gpu::Light to_gpu_light(const Light& light);
+
+// The emitter table of a packed scene: every triangle with emission and positive area, with its
+// probability in proportion to its emitted power.
+std::vector<gpu::Emitter> build_emitters(const std::vector<gpu::Triangle>& triangles,
+                                         const std::vector<gpu::Material>& materials);
 
 // The camera and image constants of a render. The image's own aspect ratio (width / height) is used.
 gpu::FrameParams make_frame_params(const Camera& camera, const PackedScene& packed, std::uint32_t width,

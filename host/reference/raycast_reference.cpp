@@ -53,7 +53,7 @@ glm::vec3 shade(const PackedScene& scene, const gpu::FrameParams& frame, glm::ve
     if (glm::dot(ns, dir) >= 0.0f)
         ns = ng;
     glm::vec3 L(0.0f);
-    if (front || m.emission.w > 0.5f)
+    if (front || (m.flags.x & gpu::RS_MATERIAL_DOUBLE_SIDED))
         L += glm::vec3(m.emission);
     L += glm::vec3(m.ambient) * glm::vec3(frame.ambient);
     glm::vec3 shadow_origin = gpu::offset_ray_origin(p, ng);

@@ -45,6 +45,7 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
       shading_(storage_buffer(context, scene.shading, "vertex normals")),
       materials_(storage_buffer(context, scene.materials, "materials")),
       lights_(storage_buffer(context, scene.lights, "lights")),
+      emitters_(storage_buffer(context, scene.emitters, "emitters")),
       accumulation_(context, accumulation_bytes(frame),
                     VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                     Buffer::Memory::device),
@@ -68,6 +69,7 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
     pipeline_->bind_buffer(gpu::RS_BINDING_SHADING, shading_);
     pipeline_->bind_buffer(gpu::RS_BINDING_MATERIALS, materials_);
     pipeline_->bind_buffer(gpu::RS_BINDING_LIGHTS, lights_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_EMITTERS, emitters_);
     pipeline_->bind_buffer(gpu::RS_BINDING_ACCUMULATION, accumulation_);
     pipeline_->bind_buffer(gpu::RS_BINDING_COUNTERS, counters_);
     upload(context_, counters_, zeros(sizeof(gpu::RenderCounters)));

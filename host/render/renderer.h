@@ -53,6 +53,7 @@ private:
     Buffer shading_;
     Buffer materials_;
     Buffer lights_;
+    Buffer emitters_;
     Buffer accumulation_;
     Buffer counters_;
     std::unique_ptr<ComputePipeline> pipeline_;

@@ -35,7 +35,12 @@ gpu::Material to_gpu_material(const Material& m)
     g.ambient = glm::vec4(ka, 0.0f);
     g.diffuse = glm::vec4(kd, phong_exponent(m.roughness));
     g.specular = glm::vec4(ks, 0.0f);
-    g.emission = glm::vec4(glm::max(m.emission, 0.0f), m.double_sided ? 1.0f : 0.0f);
+    g.emission = glm::vec4(glm::max(m.emission, 0.0f), 0.0f);
+    g.base_color = glm::vec4(base, std::clamp(m.alpha, 0.0f, 1.0f));
+    g.pbr = glm::vec4(metallic, std::clamp(m.roughness, 0.0f, 1.0f), specular, transmission);
+    g.specular_color = glm::vec4(glm::max(m.specular_color, 0.0f), -1.0f);
+    g.transmission.w = ior;
+    g.flags.x = m.double_sided ? gpu::RS_MATERIAL_DOUBLE_SIDED : 0u;
     return g;
 }
 

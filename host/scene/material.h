@@ -39,8 +39,9 @@
 //   regions no light reaches from being pure black without flattening the lit ones. Brighter or darker
 //   ambient light is FrameParams::ambient's job, not the material's.
 //
-//   Emission is emitted radiance (emissiveFactor x KHR_materials_emissive_strength); emission.w says
-//   whether the back face emits too (3.9.5: double-sided materials light both faces). base_color's alpha
+//   Emission is emitted radiance (emissiveFactor x KHR_materials_emissive_strength); the
+//   RS_MATERIAL_DOUBLE_SIDED flag says whether the back face emits too (3.9.5: double-sided materials
+//   light both faces). The glTF parameters themselves are copied for the path tracer. base_color's alpha
 //   and the alpha mode are not mapped: everything renders opaque.
 #pragma once
 

@@ -45,11 +45,20 @@ struct Instance {
     glm::mat4 object_to_world{1.0f};
 };
 
-// A pinhole perspective camera.
+// A perspective camera: a pinhole, or a thin lens when aperture_radius > 0.
 struct Camera {
     glm::mat4 camera_to_world{1.0f}; // columns: right (+X), up (+Y), backward (+Z), position
     float yfov = 0.6911f;            // full vertical field of view, radians
     std::optional<float> aspect;     // width / height from the file; the image size decides when absent
+    float aperture_radius = 0.0f;    // thin lens radius, metres; 0 = pinhole
+    float focus_distance = 1.0f;     // distance of the plane in focus along the view direction, metres
+};
+
+// Radiance arriving from infinitely far away where rays leave the scene.
+struct Environment {
+    glm::vec3 color{0.0f};           // constant radiance, W sr^-1 m^-2 (multiplies the map when there is one)
+    std::string map_path;            // equirectangular .hdr or .exr, empty for none
+    float rotation_y = 0.0f;         // radians about +Y
 };
 
 // A punctual light with KHR_lights_punctual's units.
@@ -84,6 +93,7 @@ struct Scene {
     std::vector<Material> materials;
     std::vector<Light> lights;
     std::optional<Camera> camera;
+    Environment environment;
 
     std::size_t triangle_count() const; // over all instances
     Bounds world_bounds() const;

@@ -13,7 +13,9 @@
 //    plane, where a ray caster would find it shadowed by the emitter itself), and its intensity in W/sr
 //    per channel is the sum of emitted radiance x area: the on-axis radiant intensity of a flat Lambertian
 //    emitter (I = L A), so surfaces straight in front of the emitters receive about the direct light the
-//    emitters would give them.
+//    emitters would give them. This fits what scenes usually have, a few emitters facing one way
+//    (ceiling lights); for emitters facing every way, such as an emitting enclosure, it sums intensities
+//    no single direction receives and may put the light inside an object.
 //  * Otherwise it is a headlight at the camera with intensity d^2 per channel, d the distance from the
 //    camera to the centre of the bounds, so that the irradiance there is 1 W/m^2: a white diffuse surface
 //    facing the camera at the centre then has radiance 1/pi, well inside a display's range.

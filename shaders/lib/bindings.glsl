@@ -12,6 +12,7 @@ layout(std430, set = 0, binding = RS_BINDING_MATERIALS) readonly buffer Material
 layout(std430, set = 0, binding = RS_BINDING_LIGHTS) readonly buffer LightBlock { Light lights[]; };
 layout(std430, set = 0, binding = RS_BINDING_ACCUMULATION) buffer AccumulationBlock { vec4 accumulation[]; };
 layout(std430, set = 0, binding = RS_BINDING_COUNTERS) buffer CounterBlock { RenderCounters counters; };
+layout(std430, set = 0, binding = RS_BINDING_EMITTERS) readonly buffer EmitterBlock { Emitter emitters[]; };
 layout(push_constant) uniform DispatchBlock { DispatchParams dispatch; };
 
 #endif

@@ -34,7 +34,8 @@ RS_CONST(uint, RS_BINDING_MATERIALS, 4u);    // Material[]
 RS_CONST(uint, RS_BINDING_LIGHTS, 5u);       // Light[]
 RS_CONST(uint, RS_BINDING_ACCUMULATION, 6u); // vec4[] per pixel: rgb radiance sum, w sample count
 RS_CONST(uint, RS_BINDING_COUNTERS, 7u);     // RenderCounters
-RS_CONST(uint, RS_BINDING_COUNT, 8u);
+RS_CONST(uint, RS_BINDING_EMITTERS, 8u);     // Emitter[]
+RS_CONST(uint, RS_BINDING_COUNT, 9u);
 
 // Compute workgroup size of every integrator: 8x8 = 64 invocations, a multiple of lavapipe's 8-wide and
 // NVIDIA's 32-wide subgroups.
@@ -74,11 +75,34 @@ struct TriangleShading {
 };
 
 // The material record every loader's material maps into (host/scene/material.h documents the mapping).
+// One record serves every integrator: the classic coefficients (ka, kd, ks, q, k_refl, k_trans) for
+// raycast and whitted, the glTF metallic-roughness parameters for the path tracer.
 struct Material {
-    vec4 ambient;  // rgb: ka, ambient reflectance; w unused
-    vec4 diffuse;  // rgb: kd, diffuse reflectance; w: Phong exponent q
-    vec4 specular; // rgb: ks, specular reflectance; w unused
-    vec4 emission; // rgb: emitted radiance; w: 1 if it emits from both faces, 0 front face only
+    vec4 ambient;        // rgb: ka, ambient reflectance; w unused
+    vec4 diffuse;        // rgb: kd, diffuse reflectance; w: Phong exponent q
+    vec4 specular;       // rgb: ks, specular reflectance; w unused
+    vec4 emission;       // rgb: emitted radiance, W sr^-1 m^-2; w unused
+    vec4 reflection;     // rgb: k_refl, mirror reflection coefficient; w: glossy lobe exponent (0 = perfect mirror)
+    vec4 transmission;   // rgb: k_trans, transmission coefficient; w: index of refraction of the inside
+    vec4 base_color;     // rgb: glTF baseColor (linear); w: alpha
+    vec4 pbr;            // x: metallic, y: perceptual roughness (alpha = roughness^2), z: specular factor,
+                         // w: transmission factor
+    vec4 specular_color; // rgb: KHR_materials_specular specularColorFactor; w: Schlick F0 for whitted's
+                         // Fresnel mode, < 0 means from the ior
+    vec4 checker;        // rgb: second colour of a procedural checkerboard; w: cell size in world units, 0 = none
+    uvec4 flags;         // x: RS_MATERIAL_* bits; y, z, w unused
+};
+RS_CONST(uint, RS_MATERIAL_DOUBLE_SIDED, 1u); // both faces emit and shade as front faces (glTF doubleSided)
+RS_CONST(uint, RS_MATERIAL_FRESNEL, 2u);      // whitted mixes reflection and refraction by Schlick's F
+RS_CONST(uint, RS_MATERIAL_THIN_WALLED, 4u);  // transmission without KHR_materials_volume: no bending
+
+// An emissive primitive, for sampling light sources by their power (next-event estimation, soft
+// shadows). The table lists every primitive whose material emits, in leaf order.
+struct Emitter {
+    uint primitive; // index into Triangle[]
+    float cdf;      // probability of choosing this emitter or one before it (the last is 1)
+    float pmf;      // probability of choosing this emitter: its power over the total
+    float area;     // m^2
 };
 
 RS_CONST(uint, RS_LIGHT_POINT, 0u);
@@ -100,9 +124,10 @@ struct FrameParams {
     vec4 camera_right;   // xyz: world right axis scaled by tan(yfov / 2) * aspect
     vec4 camera_up;      // xyz: world up axis scaled by tan(yfov / 2)
     vec4 camera_forward; // xyz: unit viewing direction (the camera's -Z)
-    vec4 ambient;        // rgb: ambient intensity the ka term is multiplied with; w: ray offset scale
+    vec4 ambient;        // rgb: ambient intensity the ka term is multiplied with; w unused
+    vec4 lens;           // x: thin-lens aperture radius (0 = pinhole), y: focus distance, metres; z, w unused
     uvec4 image;         // x: width, y: height, z: light count, w: triangle count
-    uvec4 options;       // x: seed, y: RS_FRAME_* flags, z, w unused
+    uvec4 options;       // x: seed, y: RS_FRAME_* flags, z: emitter count, w unused
 };
 RS_CONST(uint, RS_FRAME_JITTER, 1u); // jitter sample positions over the pixel (box filter)
 
@@ -126,9 +151,10 @@ static_assert(sizeof(BvhNode) == 32 && offsetof(BvhNode, first) == 12 && offseto
 static_assert(sizeof(Triangle) == 48 && offsetof(Triangle, material) == 12 && offsetof(Triangle, v1) == 16 &&
               offsetof(Triangle, source) == 28 && offsetof(Triangle, v2) == 32 && offsetof(Triangle, flags) == 44);
 static_assert(sizeof(TriangleShading) == 48);
-static_assert(sizeof(Material) == 64 && offsetof(Material, emission) == 48);
+static_assert(sizeof(Material) == 176 && offsetof(Material, emission) == 48 && offsetof(Material, flags) == 160);
+static_assert(sizeof(Emitter) == 16);
 static_assert(sizeof(Light) == 80 && offsetof(Light, kind) == 64);
-static_assert(sizeof(FrameParams) == 112 && offsetof(FrameParams, image) == 80 && offsetof(FrameParams, options) == 96);
+static_assert(sizeof(FrameParams) == 128 && offsetof(FrameParams, image) == 96 && offsetof(FrameParams, options) == 112);
 static_assert(sizeof(DispatchParams) == 32);
 } // namespace rs::gpu
 #endif

@@ -1073,7 +1073,7 @@ TEST(MaterialMapping, PhongTermsFromPbr)
     EXPECT_FLOAT_EQ(d.diffuse.w, 1.0f);
     expect_near(glm::vec3(d.ambient), ambient_fraction * glm::vec3(0.8f, 0.5f, 0.2f));
     expect_near(glm::vec3(d.emission), {0, 0, 0});
-    EXPECT_FLOAT_EQ(d.emission.w, 0.0f);
+    EXPECT_EQ(d.flags.x & gpu::RS_MATERIAL_DOUBLE_SIDED, 0u);
 
     Material mirror;
     mirror.base_color = {1, 1, 1};
@@ -1117,7 +1117,7 @@ TEST(MaterialMapping, PhongTermsFromPbr)
     emitter.double_sided = true;
     gpu::Material e = to_gpu_material(emitter);
     expect_near(glm::vec3(e.emission), {18.387f, 13.9873f, 6.75357f});
-    EXPECT_FLOAT_EQ(e.emission.w, 1.0f);
+    EXPECT_EQ(e.flags.x & gpu::RS_MATERIAL_DOUBLE_SIDED, gpu::RS_MATERIAL_DOUBLE_SIDED);
 
     EXPECT_FLOAT_EQ(phong_exponent(1.0f), min_phong_exponent);
     EXPECT_FLOAT_EQ(phong_exponent(0.0f), max_phong_exponent);
