@@ -54,7 +54,7 @@ Camera default_camera(const Bounds& bounds)
     return camera;
 }
 
-void complete_scene(Scene& scene, std::ostream& notes)
+void complete_scene(Scene& scene, std::ostream& notes, LightSources sources)
 {
     const Bounds bounds = scene.world_bounds();
     if (!scene.camera) {
@@ -86,11 +86,16 @@ void complete_scene(Scene& scene, std::ostream& notes)
         ++emitters;
     }
 
+    bool environment_emits = !scene.environment.map_path.empty() || scene.environment.color != glm::vec3(0.0f);
+    if (sources == LightSources::punctual_and_emitters && (emitters > 0 || environment_emits))
+        return;
+    bool one_way = glm::length(normal) >= 0.5 * weight;
+
     Light light;
     light.kind = Light::Kind::point;
     std::ostringstream why;
     glm::dvec3 rgb;
-    if (weight > 0.0) {
+    if (weight > 0.0 && one_way) {
         glm::dvec3 position = centroid / weight;
         double diagonal = bounds.empty() ? 0.0 : glm::length(glm::dvec3(bounds.extent()));
         if (glm::length(normal) > 0.0)

@@ -6,7 +6,9 @@
 // the bounds is then in view for any aspect ratio of at least 1 (a narrower image crops the sides). The
 // camera's aspect is left unset, so the image size decides it.
 //
-// Light (when the scene has no punctual light): one point light, reported once on `notes`.
+// Light: integrators that light surfaces only by punctual lights (raycast, whitted) need one; integrators
+// that also sample emissive surfaces and the environment (path) need one only when nothing emits. When it is needed and the
+// scene has no punctual light, one point light is added, reported once on `notes`.
 //  * If some triangles emit, the light stands in for them: it sits at their centroid weighted by emitted
 //    power (area x mean emitted radiance), moved off the emitting surface by 1% of the scene's bounding
 //    diagonal along their power-weighted mean front-face normal (so that it is not inside the emitter's
@@ -14,8 +16,8 @@
 //    per channel is the sum of emitted radiance x area: the on-axis radiant intensity of a flat Lambertian
 //    emitter (I = L A), so surfaces straight in front of the emitters receive about the direct light the
 //    emitters would give them. This fits what scenes usually have, a few emitters facing one way
-//    (ceiling lights); for emitters facing every way, such as an emitting enclosure, it sums intensities
-//    no single direction receives and may put the light inside an object.
+//    (ceiling lights). Emitters that face every way (an emitting enclosure: the power-weighted mean normal
+//    is shorter than half the mean) have no such stand-in; the headlight below is used instead.
 //  * Otherwise it is a headlight at the camera with intensity d^2 per channel, d the distance from the
 //    camera to the centre of the bounds, so that the irradiance there is 1 W/m^2: a white diffuse surface
 //    facing the camera at the centre then has radiance 1/pi, well inside a display's range.
@@ -27,7 +29,12 @@
 
 namespace rs {
 
-void complete_scene(Scene& scene, std::ostream& notes);
+enum class LightSources {
+    punctual_only,      // emissive surfaces are drawn but light nothing
+    punctual_and_emitters,
+};
+
+void complete_scene(Scene& scene, std::ostream& notes, LightSources sources = LightSources::punctual_only);
 
 // The camera complete_scene adds to a scene without one.
 Camera default_camera(const Bounds& bounds);
