@@ -56,7 +56,12 @@ struct BvhNode {
     uint count;
 };
 
-// A triangle as the traversal loop reads it, 48 bytes: the three world-space vertices.
+// A primitive as the traversal loop reads it, 48 bytes: a triangle's three world-space vertices, or an
+// analytic shape (flags & RS_PRIMITIVE_KIND_MASK, intersected by its implicit equation, shared/intersect_shapes.h):
+//   RS_PRIMITIVE_SPHERE: v0 centre, v1.x radius.
+//   RS_PRIMITIVE_PLANE:  a rectangle centre + a v1 + b v2, |a|, |b| <= 1 (v1, v2: half-edge vectors).
+//   RS_PRIMITIVE_DISK:   an ellipse centre + a v1 + b v2, a^2 + b^2 <= 1 (v1, v2: half axes).
+// Flat shapes face normalize(cross(v1, v2)), like a triangle's counter-clockwise front.
 struct Triangle {
     vec3 v0;
     uint material; // index into Material[]
@@ -66,6 +71,11 @@ struct Triangle {
     uint flags;    // RS_TRIANGLE_* bits
 };
 RS_CONST(uint, RS_TRIANGLE_HAS_NORMALS, 1u);
+RS_CONST(uint, RS_PRIMITIVE_KIND_MASK, 0xF0u);
+RS_CONST(uint, RS_PRIMITIVE_TRIANGLE, 0x00u);
+RS_CONST(uint, RS_PRIMITIVE_SPHERE, 0x10u);
+RS_CONST(uint, RS_PRIMITIVE_PLANE, 0x20u);
+RS_CONST(uint, RS_PRIMITIVE_DISK, 0x30u);
 
 // Per-vertex data only the shading stage reads, 48 bytes: unit shading normals (w unused).
 struct TriangleShading {
@@ -97,7 +107,8 @@ RS_CONST(uint, RS_MATERIAL_FRESNEL, 2u);      // whitted mixes reflection and re
 RS_CONST(uint, RS_MATERIAL_THIN_WALLED, 4u);  // transmission without KHR_materials_volume: no bending
 
 // An emissive primitive, for sampling light sources by their power (next-event estimation, soft
-// shadows). The table lists every primitive whose material emits, in leaf order.
+// shadows). The table lists every primitive whose material emits, grouped by material and in leaf order
+// within a material, so that the primitives of one area light (which owns its material) are contiguous.
 struct Emitter {
     uint primitive; // index into Triangle[]
     float cdf;      // probability of choosing this emitter or one before it (the last is 1)
@@ -108,6 +119,8 @@ struct Emitter {
 RS_CONST(uint, RS_LIGHT_POINT, 0u);
 RS_CONST(uint, RS_LIGHT_SPOT, 1u);
 RS_CONST(uint, RS_LIGHT_DIRECTIONAL, 2u);
+RS_CONST(uint, RS_LIGHT_AREA, 3u); // emitter table entries [kind.y, kind.y + kind.z); intensity is 0, so
+                                   // loops over punctual lights add nothing for it
 
 // A punctual light, 80 bytes (KHR_lights_punctual semantics).
 struct Light {
@@ -115,7 +128,7 @@ struct Light {
     vec4 direction; // xyz: unit direction the light travels (spot, directional); w unused
     vec4 intensity; // rgb: colour x intensity, W sr^-1 (point, spot) or W m^-2 (directional); w unused
     vec4 cone;      // spot: x = cos(outer cone angle), y = 1 / max(cos(inner) - cos(outer), 1e-4)
-    uvec4 kind;     // x: RS_LIGHT_*
+    uvec4 kind;     // x: RS_LIGHT_*; area lights: y first emitter, z emitter count
 };
 
 // Per-render constants (uniform buffer).
@@ -128,6 +141,10 @@ struct FrameParams {
     vec4 lens;           // x: thin-lens aperture radius (0 = pinhole), y: focus distance, metres; z, w unused
     uvec4 image;         // x: width, y: height, z: light count, w: triangle count
     uvec4 options;       // x: seed, y: RS_FRAME_* flags, z: emitter count, w unused
+    vec4 environment;    // rgb: constant radiance of rays that leave the scene (Scene::environment.color); w unused
+    uvec4 tracing;       // x: max depth (camera rays 0), y: shadow rays per area light and hit,
+                         // z: glossy rays per camera-ray hit; w unused
+    vec4 tracing_limits; // x: min contribution (luminance of a ray's weight below which it is not traced)
 };
 RS_CONST(uint, RS_FRAME_JITTER, 1u); // jitter sample positions over the pixel (box filter)
 
@@ -142,10 +159,11 @@ struct DispatchParams {
 struct RenderCounters {
     uvec4 rays;      // x, y: rays traced (low, high word); z, w unused
     uvec4 nonfinite; // x: samples whose radiance was NaN or infinite (dropped, not accumulated)
+    uvec4 dropped;   // x, y: ray-tree branches dropped because the ray stack was full (low, high word)
 };
 
 #ifdef __cplusplus
-static_assert(sizeof(RenderCounters) == 32);
+static_assert(sizeof(RenderCounters) == 48 && offsetof(RenderCounters, dropped) == 32);
 static_assert(sizeof(BvhNode) == 32 && offsetof(BvhNode, first) == 12 && offsetof(BvhNode, bounds_max) == 16 &&
               offsetof(BvhNode, count) == 28);
 static_assert(sizeof(Triangle) == 48 && offsetof(Triangle, material) == 12 && offsetof(Triangle, v1) == 16 &&
@@ -154,7 +172,9 @@ static_assert(sizeof(TriangleShading) == 48);
 static_assert(sizeof(Material) == 176 && offsetof(Material, emission) == 48 && offsetof(Material, flags) == 160);
 static_assert(sizeof(Emitter) == 16);
 static_assert(sizeof(Light) == 80 && offsetof(Light, kind) == 64);
-static_assert(sizeof(FrameParams) == 128 && offsetof(FrameParams, image) == 96 && offsetof(FrameParams, options) == 112);
+static_assert(sizeof(FrameParams) == 176 && offsetof(FrameParams, image) == 96 && offsetof(FrameParams, options) == 112 &&
+              offsetof(FrameParams, environment) == 128 && offsetof(FrameParams, tracing) == 144 &&
+              offsetof(FrameParams, tracing_limits) == 160);
 static_assert(sizeof(DispatchParams) == 32);
 } // namespace rs::gpu
 #endif

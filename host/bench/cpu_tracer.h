@@ -1,0 +1,25 @@
+// The CPU traversal of host/bvh (the same loop and arithmetic as shaders/lib/traverse.glsl, compiled as
+// native C++) over a ray batch on several threads: the reference the GPU kernel is checked against, and
+// the "same inner loop, native" figure the benchmark sets beside lavapipe's.
+#pragma once
+
+#include <functional>
+#include <span>
+#include <vector>
+
+#include "bench/traced_scene.h"
+#include "shared/trace_layout.h"
+
+namespace rs::bench {
+
+// Results in the trace kernel's convention (shared/trace_layout.h): input-order primitive ids, misses as
+// (+inf, RS_TRACE_MISS), any-hit reporting (t_max, 0). threads == 0: all hardware threads.
+std::vector<gpu::TraceHit> trace_on_cpu(const TracedScene& scene, std::span<const gpu::TraceRay> rays, bool any_hit,
+                                        unsigned threads = 0);
+
+// Runs body(begin, end) over [0, count) split in contiguous chunks on `threads` threads (0: all hardware
+// threads), the calling thread included.
+void parallel_chunks(std::size_t count, unsigned threads, const std::function<void(std::size_t, std::size_t)>& body);
+unsigned hardware_threads();
+
+} // namespace rs::bench

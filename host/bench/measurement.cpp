@@ -1,0 +1,40 @@
+#include "bench/measurement.h"
+
+#include <algorithm>
+#include <chrono>
+
+namespace rs::bench {
+
+Measurement summarise(std::vector<double> values)
+{
+    Measurement m;
+    if (values.empty())
+        return m;
+    std::sort(values.begin(), values.end());
+    const std::size_t n = values.size();
+    m.median = n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+    m.min = values.front();
+    m.max = values.back();
+    m.repeats = int(n);
+    return m;
+}
+
+Measurement measure_rate(int repeats, double work, const std::function<double()>& run)
+{
+    std::vector<double> rates;
+    for (int i = 0; i < repeats; ++i) {
+        const double seconds = run();
+        if (seconds > 0.0)
+            rates.push_back(work / seconds);
+    }
+    return summarise(rates);
+}
+
+double wall_seconds(const std::function<void()>& body)
+{
+    const auto start = std::chrono::steady_clock::now();
+    body();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+} // namespace rs::bench

@@ -1,0 +1,28 @@
+// Repeated measurements summarised as the median with the range, and the judgement whether the range is
+// too wide for the median to be trusted (another process took the cores, a clock changed).
+#pragma once
+
+#include <functional>
+#include <vector>
+
+namespace rs::bench {
+
+struct Measurement {
+    double median = 0.0;
+    double min = 0.0;
+    double max = 0.0;
+    int repeats = 0;
+    // (max - min) / median above this: the bench says so next to the figure.
+    static constexpr double spread_limit = 0.25;
+    bool spread_too_wide() const { return repeats > 1 && median > 0.0 && (max - min) / median > spread_limit; }
+};
+
+Measurement summarise(std::vector<double> values);
+
+// A rate (work / seconds) from each of `repeats` runs of `run`, which returns the seconds it took.
+Measurement measure_rate(int repeats, double work, const std::function<double()>& run);
+
+// Seconds of wall-clock time that `body` takes.
+double wall_seconds(const std::function<void()>& body);
+
+} // namespace rs::bench

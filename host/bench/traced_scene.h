@@ -1,0 +1,21 @@
+// A benchmark scene prepared for tracing: its BVH (built with the options given) and the triangles in
+// leaf order as the GPU reads them, each carrying its input index in Triangle::source.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "bvh/bvh.h"
+#include "shared/layout.h"
+
+namespace rs::bench {
+
+struct TracedScene {
+    Bvh bvh;
+    std::vector<gpu::Triangle> triangles; // leaf order
+};
+
+// Builds the BVH and orders the triangles; `seconds` receives the build time of build_bvh alone.
+TracedScene prepare_scene(std::span<const glm::vec3> positions, const BvhBuildOptions& options, double* seconds = nullptr);
+
+} // namespace rs::bench
