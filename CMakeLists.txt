@@ -43,12 +43,20 @@ raystack_library(rs_gpu gpu Vulkan::Vulkan rs_shaders)
 raystack_library(rs_packed packed rs_scene rs_bvh)
 raystack_library(rs_reference reference rs_packed)
 raystack_library(rs_render render rs_gpu rs_packed rs_image)
+raystack_library(rs_bench bench rs_render nlohmann_json::nlohmann_json)
+# Embree is the benchmark's CPU peer and optional: without it `raystack bench` runs alone and says so.
+find_package(embree 3 QUIET)
+if(embree_FOUND)
+    target_link_libraries(rs_bench PRIVATE embree)
+    target_compile_definitions(rs_bench PRIVATE RAYSTACK_HAVE_EMBREE)
+endif()
+target_compile_definitions(rs_bench PRIVATE RAYSTACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 raystack_embed_shaders(rs_shaders ${CMAKE_SOURCE_DIR}/shaders)
 
 file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/app/*.cpp)
 add_executable(raystack ${app_sources})
-target_link_libraries(raystack PRIVATE rs_render rs_reference CLI11::CLI11)
+target_link_libraries(raystack PRIVATE rs_render rs_reference rs_bench CLI11::CLI11)
 
 if(RAYSTACK_BUILD_TESTS)
     enable_testing()

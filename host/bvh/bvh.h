@@ -17,6 +17,7 @@ struct BvhBuildOptions {
     int max_leaf_size = 8;      // a leaf never holds more triangles than this
     float traversal_cost = 1.0f; // SAH cost of visiting an inner node, relative to one triangle test
     float triangle_cost = 1.0f;
+    int threads = 0;             // build threads (0: all hardware threads, at most 16); the tree is the same for any
 };
 
 struct Bvh {
@@ -36,6 +37,21 @@ struct Bvh {
 //    gpu::RS_BVH_STACK_SIZE: where SAH splits would go deeper, median splits take over.
 //  - bins is clamped to [2, 256] and max_leaf_size to at least 1.
 Bvh build_bvh(std::span<const glm::vec3> positions, const BvhBuildOptions& options = {});
+
+// The bounding box of one primitive of any kind (a triangle or an analytic shape).
+struct PrimitiveBox {
+    glm::vec3 lo;
+    glm::vec3 hi;
+};
+
+// The same build over primitives given by their boxes (prim_order indexes `boxes`); a box with a NaN or
+// infinite coordinate is left out like a non-finite triangle. For triangles it builds the same tree as the
+// overload above, which bounds each triangle by its vertices and calls this one.
+Bvh build_bvh(std::span<const PrimitiveBox> boxes, const BvhBuildOptions& options = {});
+
+// The boxes of triangles given by three vertices each; a triangle with a non-finite vertex gets an infinite
+// box, so that the build leaves it out.
+std::vector<PrimitiveBox> triangle_boxes(std::span<const glm::vec3> positions);
 
 struct BvhStats {
     double build_seconds = 0.0;

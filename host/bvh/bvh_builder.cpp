@@ -270,6 +270,7 @@ struct Settings {
     std::uint32_t max_leaf;
     double traversal_cost;
     double triangle_cost;
+    unsigned threads; // >= 1
 };
 
 // A subtree left for later: the placeholder node standing for it, and the task that builds it.
@@ -375,7 +376,7 @@ void build_subtree(std::vector<PrimRef>& refs, const Task& root, const Settings&
     }
 }
 
-// Builds the deferred subtrees on all hardware threads. They own disjoint ranges of refs, so they partition
+// Builds the deferred subtrees on settings.threads threads. They own disjoint ranges of refs, so they partition
 // it concurrently without locks; the result does not depend on the thread count or scheduling.
 void build_deferred(std::vector<PrimRef>& refs, const Settings& settings, std::vector<Deferred>& deferred)
 {
@@ -384,7 +385,7 @@ void build_deferred(std::vector<PrimRef>& refs, const Settings& settings, std::v
         for (std::size_t i; (i = next.fetch_add(1)) < deferred.size();)
             build_subtree(refs, deferred[i].task, settings, deferred[i].nodes, 0, nullptr);
     };
-    const unsigned helpers = std::min(std::max(std::thread::hardware_concurrency(), 1u), 16u) - 1;
+    const unsigned helpers = settings.threads - 1;
     std::vector<std::thread> threads;
     try {
         for (unsigned t = 0; t < helpers; ++t)
@@ -434,26 +435,47 @@ std::vector<gpu::BvhNode> splice(const std::vector<gpu::BvhNode>& top, std::vect
 
 } // namespace
 
-Bvh build_bvh(std::span<const glm::vec3> positions, const BvhBuildOptions& options)
+std::vector<PrimitiveBox> triangle_boxes(std::span<const glm::vec3> positions)
 {
-    const Settings settings{std::clamp(options.bins, 2, kMaxBins), std::uint32_t(std::max(options.max_leaf_size, 1)),
-                            options.traversal_cost, options.triangle_cost};
-
-    // Triangles with a non-finite vertex are left out: they cannot be hit (the watertight test yields NaN
-    // or no hit) and their bounds would poison every box above them.
     const std::size_t triangle_count = positions.size() / 3;
-    std::vector<PrimRef> refs;
-    refs.reserve(triangle_count);
-    Task root{0, 0, 1, kNoParent, Box{}, Box{}};
+    std::vector<PrimitiveBox> boxes(triangle_count);
     for (std::size_t t = 0; t < triangle_count; ++t) {
         const glm::vec3& a = positions[3 * t];
         const glm::vec3& b = positions[3 * t + 1];
         const glm::vec3& c = positions[3 * t + 2];
+        // glm::min and max can drop a NaN, so the check comes first.
         if (!finite(a) || !finite(b) || !finite(c))
+            boxes[t] = PrimitiveBox{glm::vec3(kInf), glm::vec3(kInf)};
+        else
+            boxes[t] = PrimitiveBox{glm::min(a, glm::min(b, c)), glm::max(a, glm::max(b, c))};
+    }
+    return boxes;
+}
+
+Bvh build_bvh(std::span<const glm::vec3> positions, const BvhBuildOptions& options)
+{
+    const std::vector<PrimitiveBox> boxes = triangle_boxes(positions);
+    return build_bvh(std::span<const PrimitiveBox>(boxes), options);
+}
+
+Bvh build_bvh(std::span<const PrimitiveBox> boxes, const BvhBuildOptions& options)
+{
+    const unsigned all_threads = std::min(std::max(std::thread::hardware_concurrency(), 1u), 16u);
+    const Settings settings{std::clamp(options.bins, 2, kMaxBins), std::uint32_t(std::max(options.max_leaf_size, 1)),
+                            options.traversal_cost, options.triangle_cost,
+                            options.threads > 0 ? std::min(unsigned(options.threads), 16u) : all_threads};
+
+    // Primitives with a non-finite bound are left out: they cannot be hit (the watertight test yields NaN
+    // or no hit) and their bounds would poison every box above them.
+    std::vector<PrimRef> refs;
+    refs.reserve(boxes.size());
+    Task root{0, 0, 1, kNoParent, Box{}, Box{}};
+    for (std::size_t t = 0; t < boxes.size(); ++t) {
+        if (!finite(boxes[t].lo) || !finite(boxes[t].hi))
             continue;
         PrimRef r;
-        r.lo = glm::min(a, glm::min(b, c));
-        r.hi = glm::max(a, glm::max(b, c));
+        r.lo = boxes[t].lo;
+        r.hi = boxes[t].hi;
         r.id = std::uint32_t(t);
         r.centroid = r.lo * 0.5f + r.hi * 0.5f;
         root.bounds.grow(Box{r.lo, r.hi});
@@ -471,7 +493,7 @@ Bvh build_bvh(std::span<const glm::vec3> positions, const BvhBuildOptions& optio
     // Large inputs: build the top levels here, then the subtrees below them in parallel. Subtrees of at
     // most 1/32 of the input give enough pieces to balance uneven SAH splits across threads.
     const std::uint32_t n = root.end;
-    if (n >= kParallelMin && std::thread::hardware_concurrency() > 1) {
+    if (n >= kParallelMin && settings.threads > 1) {
         std::vector<gpu::BvhNode> top;
         std::vector<Deferred> deferred;
         build_subtree(refs, root, settings, top, n / 32, &deferred);

@@ -6,7 +6,7 @@
 #include <cassert>
 #include <cmath>
 
-#include "shared/intersect.h"
+#include "shared/intersect_shapes.h"
 
 namespace rs {
 namespace {
@@ -44,7 +44,7 @@ bool traverse(const Bvh& bvh, std::span<const gpu::Triangle> triangles, const Ra
                 const gpu::Triangle& tri = triangles[i];
                 float t;
                 glm::vec3 bary;
-                if (gpu::intersect_triangle(wray, tri.v0, tri.v1, tri.v2, t_min, t_max, t, bary)) {
+                if (gpu::intersect_primitive(wray, ray.origin, ray.direction, tri, t_min, t_max, t, bary)) {
                     hit = Hit{t, i, bary};
                     if constexpr (any_hit)
                         return true;

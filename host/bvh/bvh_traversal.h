@@ -1,5 +1,5 @@
-// CPU traversal of the flattened BVH, running the same ray-triangle arithmetic as the shaders
-// (shaders/shared/intersect.h). Used by tests and by the CPU reference integrators.
+// CPU traversal of the flattened BVH, running the same ray-primitive arithmetic as the shaders
+// (shaders/shared/intersect.h, intersect_shapes.h). Used by tests and by the CPU reference integrators.
 #pragma once
 
 #include <cstdint>
@@ -24,7 +24,7 @@ struct Ray {
 struct Hit {
     float t;
     std::uint32_t triangle; // index into the leaf-ordered triangle array
-    glm::vec3 bary;         // weights of v0, v1, v2
+    glm::vec3 bary;         // weights of v0, v1, v2; for analytic primitives see shared/intersect_shapes.h
 };
 
 // triangles is in leaf order (triangles[i] is input triangle bvh.prim_order[i]).

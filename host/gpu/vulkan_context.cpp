@@ -37,23 +37,32 @@ bool has_device_extension(VkPhysicalDevice pd, const char* name)
     return std::any_of(exts.begin(), exts.end(), [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
 }
 
-std::optional<std::uint32_t> compute_queue_family(VkPhysicalDevice pd)
+std::optional<std::uint32_t> compute_queue_family(VkPhysicalDevice pd, VkSurfaceKHR surface = VK_NULL_HANDLE)
 {
     std::uint32_t n = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, nullptr);
     std::vector<VkQueueFamilyProperties> families(n);
     vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, families.data());
+    auto presents = [&](std::uint32_t i) {
+        VkBool32 supported = VK_FALSE;
+        return surface == VK_NULL_HANDLE ||
+               (vkGetPhysicalDeviceSurfaceSupportKHR(pd, i, surface, &supported) == VK_SUCCESS && supported);
+    };
     // Prefer a family with compute and graphics (the viewer presents from the same queue), then any compute.
+    // With a surface only the first will do: the viewer's overlay draws with a graphics pipeline.
     for (std::uint32_t i = 0; i < n; ++i)
-        if ((families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) && (families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT))
+        if ((families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) && (families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) &&
+            presents(i))
             return i;
+    if (surface != VK_NULL_HANDLE)
+        return std::nullopt;
     for (std::uint32_t i = 0; i < n; ++i)
         if (families[i].queueFlags & VK_QUEUE_COMPUTE_BIT)
             return i;
     return std::nullopt;
 }
 
-DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index)
+DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index, VkSurfaceKHR surface)
 {
     VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
     VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES, &driver};
@@ -80,6 +89,10 @@ DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index)
 
     std::optional<std::uint32_t> family = compute_queue_family(pd);
     d.has_compute_queue = family.has_value();
+    if (surface != VK_NULL_HANDLE) {
+        family = compute_queue_family(pd, surface);
+        d.presents = family.has_value() && has_device_extension(pd, VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+    }
     if (family) {
         std::uint32_t n = 0;
         vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, nullptr);
@@ -106,7 +119,10 @@ int type_rank(VkPhysicalDeviceType type)
     }
 }
 
-bool usable(const DeviceInfo& d) { return d.has_compute_queue && d.api_version >= VK_API_VERSION_1_2; }
+bool usable(const DeviceInfo& d, bool present)
+{
+    return d.has_compute_queue && d.api_version >= VK_API_VERSION_1_2 && (!present || d.presents);
+}
 
 } // namespace
 
@@ -168,6 +184,8 @@ VulkanContext::VulkanContext(const ContextOptions& options)
     }
     info.enabledLayerCount = static_cast<std::uint32_t>(layers.size());
     info.ppEnabledLayerNames = layers.data();
+    for (const std::string& name : options.surface_extensions)
+        extensions.push_back(name.c_str());
     info.enabledExtensionCount = static_cast<std::uint32_t>(extensions.size());
     info.ppEnabledExtensionNames = extensions.data();
     VkResult r = vkCreateInstance(&info, nullptr, &instance_);
@@ -184,6 +202,14 @@ VulkanContext::VulkanContext(const ContextOptions& options)
                 throw GpuError("vkCreateDebugUtilsMessengerEXT is not available");
             vk_check(create(instance_, &messenger_info, nullptr, &messenger_), "vkCreateDebugUtilsMessengerEXT");
         }
+        if (options.create_surface) {
+            surface_ = options.create_surface(instance_);
+            if (surface_ == VK_NULL_HANDLE)
+                throw GpuError("could not create a Vulkan surface for the window");
+        }
+        const bool present = surface_ != VK_NULL_HANDLE;
+        const char* needs = present ? " lacks Vulkan 1.2 or a queue that computes and presents to the window"
+                                    : " lacks Vulkan 1.2 or a compute queue";
 
         std::uint32_t n = 0;
         vk_check(vkEnumeratePhysicalDevices(instance_, &n, nullptr), "vkEnumeratePhysicalDevices");
@@ -192,28 +218,29 @@ VulkanContext::VulkanContext(const ContextOptions& options)
         if (n == 0)
             throw GpuError("no Vulkan device found (install mesa-vulkan-drivers for the CPU driver lavapipe)");
         for (std::uint32_t i = 0; i < n; ++i)
-            devices_.push_back(describe(physical[i], i));
+            devices_.push_back(describe(physical[i], i, surface_));
 
         if (options.device_index) {
             if (*options.device_index >= n)
                 throw GpuError("--device " + std::to_string(*options.device_index) + ": only " + std::to_string(n) +
                                " Vulkan device(s) (see raystack info)");
             chosen_ = *options.device_index;
-            if (!usable(devices_[chosen_]))
-                throw GpuError("--device " + std::to_string(chosen_) + ": " + devices_[chosen_].name +
-                               " lacks Vulkan 1.2 or a compute queue");
+            if (!usable(devices_[chosen_], present))
+                throw GpuError("--device " + std::to_string(chosen_) + ": " + devices_[chosen_].name + needs);
         } else {
             // Discrete, then integrated, then virtual, then CPU; enumeration order breaks ties.
             std::optional<std::size_t> best;
             for (std::size_t i = 0; i < devices_.size(); ++i)
-                if (usable(devices_[i]) && (!best || type_rank(devices_[i].type) < type_rank(devices_[*best].type)))
+                if (usable(devices_[i], present) &&
+                    (!best || type_rank(devices_[i].type) < type_rank(devices_[*best].type)))
                     best = i;
             if (!best)
-                throw GpuError("no Vulkan 1.2 device with a compute queue found");
+                throw GpuError(present ? "no Vulkan 1.2 device with a queue that computes and presents to the window"
+                                       : "no Vulkan 1.2 device with a compute queue found");
             chosen_ = *best;
         }
         physical_device_ = physical[chosen_];
-        queue_family_ = *compute_queue_family(physical_device_);
+        queue_family_ = *compute_queue_family(physical_device_, surface_);
 
         float priority = 1.0f;
         VkDeviceQueueCreateInfo queue_info{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
@@ -223,6 +250,11 @@ VulkanContext::VulkanContext(const ContextOptions& options)
         VkDeviceCreateInfo device_info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
         device_info.queueCreateInfoCount = 1;
         device_info.pQueueCreateInfos = &queue_info;
+        const char* swapchain_extension = VK_KHR_SWAPCHAIN_EXTENSION_NAME;
+        if (present) {
+            device_info.enabledExtensionCount = 1;
+            device_info.ppEnabledExtensionNames = &swapchain_extension;
+        }
         vk_check(vkCreateDevice(physical_device_, &device_info, nullptr, &device_), "vkCreateDevice");
         vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
 
@@ -247,6 +279,10 @@ void VulkanContext::release()
         vkDestroyDevice(device_, nullptr);
         device_ = VK_NULL_HANDLE;
         command_pool_ = VK_NULL_HANDLE;
+    }
+    if (surface_) {
+        vkDestroySurfaceKHR(instance_, surface_, nullptr);
+        surface_ = VK_NULL_HANDLE;
     }
     if (messenger_) {
         auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(

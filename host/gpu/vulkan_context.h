@@ -17,6 +17,12 @@ struct ContextOptions {
     // Validation layers with synchronization validation; also switched on by RAYSTACK_VALIDATE=1.
     bool validate = false;
     std::optional<std::uint32_t> device_index; // index in enumeration order; none: the preferred device
+    // A window to present to (the viewer): the instance extensions its surface needs, and a function that
+    // creates the surface once the instance exists. With it the context owns the surface, enables
+    // VK_KHR_swapchain, and chooses only a device with a queue family that has graphics, compute and
+    // presentation to the surface. Headless use leaves both empty and needs none of this.
+    std::vector<std::string> surface_extensions;
+    std::function<VkSurfaceKHR(VkInstance)> create_surface;
 };
 
 // What raystack needs to know about a device, queried at run time rather than assumed.
@@ -33,6 +39,7 @@ struct DeviceInfo {
     std::uint32_t subgroup_size = 0;
     float timestamp_period_ns = 0.0f;
     bool has_compute_queue = false;
+    bool presents = false;            // with a surface: a graphics + compute queue presents to it, and VK_KHR_swapchain
     bool timestamps = false;          // the compute queue supports timestamp queries
     bool descriptor_indexing = false; // runtimeDescriptorArray + non-uniform indexing of storage buffers
     bool ray_query = false;           // VK_KHR_ray_query
@@ -48,6 +55,8 @@ public:
     VulkanContext(const VulkanContext&) = delete;
     VulkanContext& operator=(const VulkanContext&) = delete;
 
+    VkInstance instance() const { return instance_; }
+    VkSurfaceKHR surface() const { return surface_; } // VK_NULL_HANDLE when headless
     VkDevice device() const { return device_; }
     VkPhysicalDevice physical_device() const { return physical_device_; }
     VkQueue queue() const { return queue_; }
@@ -74,6 +83,7 @@ private:
 
     VkInstance instance_ = VK_NULL_HANDLE;
     VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+    VkSurfaceKHR surface_ = VK_NULL_HANDLE;
     VkPhysicalDevice physical_device_ = VK_NULL_HANDLE;
     VkDevice device_ = VK_NULL_HANDLE;
     VkQueue queue_ = VK_NULL_HANDLE;

@@ -1,8 +1,11 @@
 #include "packed/packed_scene.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
+#include "packed/primitives.h"
 #include "scene/material.h"
 
 namespace rs {
@@ -20,6 +23,10 @@ gpu::Light to_gpu_light(const Light& light)
     case Light::Kind::point: g.kind.x = gpu::RS_LIGHT_POINT; break;
     case Light::Kind::spot: g.kind.x = gpu::RS_LIGHT_SPOT; break;
     case Light::Kind::directional: g.kind.x = gpu::RS_LIGHT_DIRECTIONAL; break;
+    case Light::Kind::area: // its radiance is its material's emission; pack_scene fills in its emitters
+        g.kind.x = gpu::RS_LIGHT_AREA;
+        g.intensity = glm::vec4(0.0f);
+        break;
     }
     return g;
 }
@@ -35,13 +42,28 @@ std::vector<gpu::Emitter> build_emitters(const std::vector<gpu::Triangle>& trian
         const gpu::Triangle& t = triangles[i];
         glm::vec3 e(materials[t.material].emission);
         float luminance = 0.2126f * e.r + 0.7152f * e.g + 0.0722f * e.b;
-        float area = 0.5f * glm::length(glm::cross(t.v1 - t.v0, t.v2 - t.v0));
+        float area = primitive_area(t);
         if (!(luminance > 0.0f) || !(area > 0.0f) || !std::isfinite(area))
             continue;
         emitters.push_back({i, 0.0f, 0.0f, area});
         power.push_back(double(luminance) * area);
         total += power.back();
     }
+    // Grouped by material, so that an area light's primitives (it owns its material) are one range.
+    std::vector<std::size_t> order(emitters.size());
+    for (std::size_t k = 0; k < order.size(); ++k)
+        order[k] = k;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return triangles[emitters[a].primitive].material < triangles[emitters[b].primitive].material;
+    });
+    std::vector<gpu::Emitter> sorted_emitters;
+    std::vector<double> sorted_power;
+    for (std::size_t k : order) {
+        sorted_emitters.push_back(emitters[k]);
+        sorted_power.push_back(power[k]);
+    }
+    emitters.swap(sorted_emitters);
+    power.swap(sorted_power);
     double running = 0.0;
     for (std::size_t k = 0; k < emitters.size(); ++k) {
         running += power[k];
@@ -56,7 +78,13 @@ PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options)
     PackedScene packed;
     TriangleSoup soup = flatten(scene);
     auto start = std::chrono::steady_clock::now();
-    packed.bvh = build_bvh(soup.positions, options);
+    std::vector<PrimitiveBox> boxes = triangle_boxes(soup.positions);
+    for (const Shape& shape : scene.shapes) {
+        Bounds b = shape_bounds(shape);
+        const float inf = std::numeric_limits<float>::infinity();
+        boxes.push_back(b.empty() ? PrimitiveBox{glm::vec3(inf), glm::vec3(inf)} : PrimitiveBox{b.min, b.max});
+    }
+    packed.bvh = build_bvh(std::span<const PrimitiveBox>(boxes), options);
     double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     packed.bvh_stats = bvh_stats(packed.bvh, options);
     packed.bvh_stats.build_seconds = seconds;
@@ -64,6 +92,17 @@ PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options)
     packed.triangles.reserve(packed.bvh.prim_order.size());
     packed.shading.reserve(packed.bvh.prim_order.size());
     for (std::uint32_t source : packed.bvh.prim_order) {
+        if (source >= soup.size()) {
+            const Shape& shape = scene.shapes[source - soup.size()];
+            gpu::Triangle t = to_gpu_primitive(shape);
+            t.source = source;
+            packed.triangles.push_back(t);
+            packed.shading.push_back(gpu::TriangleShading{});
+            Bounds b = shape_bounds(shape);
+            packed.bounds.extend(b.min);
+            packed.bounds.extend(b.max);
+            continue;
+        }
         gpu::Triangle t{};
         t.v0 = soup.positions[3 * source + 0];
         t.v1 = soup.positions[3 * source + 1];
@@ -86,11 +125,28 @@ PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options)
     for (const Light& l : scene.lights)
         packed.lights.push_back(to_gpu_light(l));
     packed.emitters = build_emitters(packed.triangles, packed.materials);
+    // An area light's emitters: the range of the table whose primitives have its material.
+    for (std::size_t i = 0; i < scene.lights.size(); ++i) {
+        if (scene.lights[i].kind != Light::Kind::area)
+            continue;
+        std::uint32_t first = 0, count = 0;
+        for (std::uint32_t k = 0; k < packed.emitters.size(); ++k) {
+            if (packed.triangles[packed.emitters[k].primitive].material != scene.lights[i].material)
+                continue;
+            if (count == 0)
+                first = k;
+            ++count;
+        }
+        packed.lights[i].kind.y = first;
+        packed.lights[i].kind.z = count;
+    }
+    packed.environment = glm::max(scene.environment.color, 0.0f);
     return packed;
 }
 
 gpu::FrameParams make_frame_params(const Camera& camera, const PackedScene& packed, std::uint32_t width,
-                                   std::uint32_t height, std::uint32_t seed, bool jitter)
+                                   std::uint32_t height, std::uint32_t seed, bool jitter,
+                                   const TracingOptions& tracing)
 {
     gpu::FrameParams f{};
     const glm::mat4& m = camera.camera_to_world;
@@ -105,6 +161,9 @@ gpu::FrameParams make_frame_params(const Camera& camera, const PackedScene& pack
     f.lens = glm::vec4(camera.aperture_radius, camera.focus_distance, 0.0f, 0.0f);
     f.image = glm::uvec4(width, height, std::uint32_t(packed.lights.size()), std::uint32_t(packed.triangles.size()));
     f.options = glm::uvec4(seed, jitter ? gpu::RS_FRAME_JITTER : 0u, std::uint32_t(packed.emitters.size()), 0u);
+    f.environment = glm::vec4(packed.environment, 0.0f);
+    f.tracing = glm::uvec4(tracing.max_depth, tracing.shadow_rays, tracing.glossy_rays, 0u);
+    f.tracing_limits = glm::vec4(tracing.min_contribution, 0.0f, 0.0f, 0.0f);
     return f;
 }
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "bvh/bvh.h"
+#include "packed/tracing_options.h"
 #include "scene/scene.h"
 #include "shared/layout.h"
 
@@ -14,25 +15,28 @@ namespace rs {
 struct PackedScene {
     Bvh bvh;
     BvhStats bvh_stats;                         // build_seconds measured here
-    std::vector<gpu::Triangle> triangles;       // leaf order: triangles[i] is flattened triangle bvh.prim_order[i]
+    std::vector<gpu::Triangle> triangles;       // leaf order: triangles[i] is primitive bvh.prim_order[i], which
+                                                // counts the flattened triangles, then Scene::shapes
     std::vector<gpu::TriangleShading> shading;  // same order
     std::vector<gpu::Material> materials;
     std::vector<gpu::Light> lights;
-    std::vector<gpu::Emitter> emitters;         // emissive triangles, chosen in proportion to power
+    std::vector<gpu::Emitter> emitters;         // emissive primitives, chosen in proportion to power
     Bounds bounds;
+    glm::vec3 environment{0.0f};                // Scene::environment.color
 };
 
 PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options = {});
 
 gpu::Light to_gpu_light(const Light& light);
 
-// The emitter table of a packed scene: every triangle with emission and positive area, with its
-// probability in proportion to its emitted power.
+// The emitter table of a packed scene: every primitive with emission and positive area, with its
+// probability in proportion to its emitted power; grouped by material (layout.h, Emitter).
 std::vector<gpu::Emitter> build_emitters(const std::vector<gpu::Triangle>& triangles,
                                          const std::vector<gpu::Material>& materials);
 
 // The camera and image constants of a render. The image's own aspect ratio (width / height) is used.
 gpu::FrameParams make_frame_params(const Camera& camera, const PackedScene& packed, std::uint32_t width,
-                                   std::uint32_t height, std::uint32_t seed, bool jitter);
+                                   std::uint32_t height, std::uint32_t seed, bool jitter,
+                                   const TracingOptions& tracing = {});
 
 } // namespace rs

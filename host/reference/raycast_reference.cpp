@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "bvh/bvh_traversal.h"
+#include "shared/intersect_shapes.h"
 #include "shared/random.h"
 #include "shared/ray_offset.h"
 
@@ -42,9 +43,11 @@ glm::vec3 shade(const PackedScene& scene, const gpu::FrameParams& frame, glm::ve
     const gpu::TriangleShading& sh = scene.shading[hit->triangle];
     const gpu::Material& m = scene.materials[tri.material];
     glm::vec3 b = hit->bary;
-    glm::vec3 p = tri.v0 * b.x + tri.v1 * b.y + tri.v2 * b.z;
-    glm::vec3 ng = glm::normalize(glm::cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
-    glm::vec3 ns = glm::normalize(glm::vec3(sh.n0) * b.x + glm::vec3(sh.n1) * b.y + glm::vec3(sh.n2) * b.z);
+    glm::vec3 p, ng;
+    gpu::surface_point(tri, b, p, ng); // also the analytic primitives (their normal is the geometric one)
+    glm::vec3 ns = ng;
+    if (tri.flags & gpu::RS_TRIANGLE_HAS_NORMALS)
+        ns = glm::normalize(glm::vec3(sh.n0) * b.x + glm::vec3(sh.n1) * b.y + glm::vec3(sh.n2) * b.z);
     bool front = glm::dot(ng, dir) < 0.0f;
     if (!front) {
         ng = -ng;

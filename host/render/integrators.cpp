@@ -8,6 +8,8 @@ const std::vector<IntegratorInfo>& integrators()
 {
     static const std::vector<IntegratorInfo> list = {
         {"raycast", "ray casting (Appel 1968): nearest hit, Phong shading, one shadow ray per light"},
+        {"whitted", "Whitted ray tracing (1980): the ray tree of mirror reflection and refraction, Fresnel, soft "
+                    "shadows from area lights, glossy reflection"},
     };
     return list;
 }

@@ -46,9 +46,6 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
       materials_(storage_buffer(context, scene.materials, "materials")),
       lights_(storage_buffer(context, scene.lights, "lights")),
       emitters_(storage_buffer(context, scene.emitters, "emitters")),
-      accumulation_(context, accumulation_bytes(frame),
-                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                    Buffer::Memory::device),
       counters_(context, sizeof(gpu::RenderCounters),
                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                 Buffer::Memory::device),
@@ -56,10 +53,6 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
 {
     if (!is_integrator(integrator))
         throw GpuError("unknown integrator '" + integrator + "'");
-    if (accumulation_bytes(frame) > context.info().max_storage_buffer_range)
-        throw DeviceLimitError("a " + std::to_string(frame.image.x) + "x" + std::to_string(frame.image.y) +
-                               " image needs " + mib(accumulation_bytes(frame)) + " of accumulation, over the device's " +
-                               "maxStorageBufferRange of " + mib(context.info().max_storage_buffer_range));
     std::vector<VkDescriptorType> bindings(gpu::RS_BINDING_COUNT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
     bindings[gpu::RS_BINDING_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     pipeline_ = std::make_unique<ComputePipeline>(context, integrator, bindings, std::uint32_t(sizeof(gpu::DispatchParams)));
@@ -70,7 +63,7 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
     pipeline_->bind_buffer(gpu::RS_BINDING_MATERIALS, materials_);
     pipeline_->bind_buffer(gpu::RS_BINDING_LIGHTS, lights_);
     pipeline_->bind_buffer(gpu::RS_BINDING_EMITTERS, emitters_);
-    pipeline_->bind_buffer(gpu::RS_BINDING_ACCUMULATION, accumulation_);
+    allocate_accumulation(frame);
     pipeline_->bind_buffer(gpu::RS_BINDING_COUNTERS, counters_);
     upload(context_, counters_, zeros(sizeof(gpu::RenderCounters)));
     restart(frame);
@@ -78,11 +71,12 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
 
 void Renderer::restart(const gpu::FrameParams& frame)
 {
-    if (frame.image.x != frame_.image.x || frame.image.y != frame_.image.y)
-        throw GpuError("Renderer::restart cannot change the image size");
-    frame_ = frame;
     // The previous batch's shader accesses must be complete before the host overwrites these buffers.
     vk_check(vkQueueWaitIdle(context_.queue()), "vkQueueWaitIdle");
+    if (accumulation_bytes(frame) > accumulation_->size())
+        allocate_accumulation(frame);
+    frame_ = frame;
+    pass_.reset();
     upload(context_, frame_buffer_, std::as_bytes(std::span(&frame_, 1)));
     context_.submit_and_wait([&](VkCommandBuffer cmd) {
         VkMemoryBarrier before{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
@@ -90,7 +84,7 @@ void Renderer::restart(const gpu::FrameParams& frame)
         before.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
         vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &before, 0,
                              nullptr, 0, nullptr);
-        vkCmdFillBuffer(cmd, accumulation_.handle(), 0, VK_WHOLE_SIZE, 0);
+        vkCmdFillBuffer(cmd, accumulation_->handle(), 0, VK_WHOLE_SIZE, 0);
         VkMemoryBarrier after{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
         after.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
         after.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
@@ -107,6 +101,9 @@ void Renderer::add_samples(std::uint32_t samples, const std::function<void(std::
     const std::uint32_t tile_w = std::min(width, tile_size);
     const std::uint32_t tile_h = std::min(height, tile_size);
     const std::uint32_t batch = std::clamp<std::uint32_t>(samples_per_submission / (tile_w * tile_h), 1u, 1u << 16);
+    // A progressive pass in progress is finished first, so that every pixel starts from the same count.
+    while (pass_ && !add_samples_until(0, std::chrono::steady_clock::time_point::min())) {
+    }
     std::uint32_t target = samples_done_ + samples;
     while (samples_done_ < target) {
         std::uint32_t n = std::min(batch, target - samples_done_);
@@ -115,20 +112,7 @@ void Renderer::add_samples(std::uint32_t samples, const std::function<void(std::
                 gpu::DispatchParams params{};
                 params.tile = glm::uvec4(x0, y0, std::min(tile_w, width - x0), std::min(tile_h, height - y0));
                 params.samples = glm::uvec4(samples_done_, n, 0u, 0u);
-                context_.submit_and_wait([&](VkCommandBuffer cmd) {
-                    // Each submission reads and adds to what the previous one wrote.
-                    VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-                    barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-                    barrier.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
-                    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1,
-                                         &barrier, 0, nullptr, 0, nullptr);
-                    timer_.record_start(cmd);
-                    pipeline_->record_bind(cmd, &params);
-                    vkCmdDispatch(cmd, (params.tile.z + gpu::RS_WORKGROUP_SIZE_X - 1) / gpu::RS_WORKGROUP_SIZE_X,
-                                  (params.tile.w + gpu::RS_WORKGROUP_SIZE_Y - 1) / gpu::RS_WORKGROUP_SIZE_Y, 1);
-                    timer_.record_stop(cmd);
-                });
-                gpu_seconds_ += timer_.seconds();
+                dispatch(params);
             }
         }
         samples_done_ += n;
@@ -137,10 +121,77 @@ void Renderer::add_samples(std::uint32_t samples, const std::function<void(std::
     }
 }
 
+bool Renderer::add_samples_until(std::uint32_t samples, std::chrono::steady_clock::time_point deadline)
+{
+    const std::uint32_t width = frame_.image.x;
+    const std::uint32_t height = frame_.image.y;
+    const std::uint32_t tile_w = std::min(width, tile_size);
+    const std::uint32_t tile_h = std::min(height, tile_size);
+    const std::uint32_t tiles_x = (width + tile_w - 1) / tile_w;
+    const std::uint32_t tiles = tiles_x * ((height + tile_h - 1) / tile_h);
+    const std::uint32_t batch = std::clamp<std::uint32_t>(samples_per_submission / (tile_w * tile_h), 1u, 1u << 16);
+    if (!pass_) {
+        if (samples == 0)
+            return true;
+        pass_ = Pass{samples_done_ + samples, samples_done_, 0};
+    }
+    for (;;) {
+        std::uint32_t n = std::min(batch, pass_->target - pass_->batch_first);
+        std::uint32_t x0 = pass_->next_tile % tiles_x * tile_w;
+        std::uint32_t y0 = pass_->next_tile / tiles_x * tile_h;
+        gpu::DispatchParams params{};
+        params.tile = glm::uvec4(x0, y0, std::min(tile_w, width - x0), std::min(tile_h, height - y0));
+        params.samples = glm::uvec4(pass_->batch_first, n, 0u, 0u);
+        dispatch(params);
+        if (++pass_->next_tile == tiles) {
+            pass_->next_tile = 0;
+            pass_->batch_first += n;
+            if (pass_->batch_first == pass_->target) {
+                samples_done_ = pass_->target;
+                pass_.reset();
+                return true;
+            }
+        }
+        if (std::chrono::steady_clock::now() >= deadline)
+            return false;
+    }
+}
+
+void Renderer::dispatch(const gpu::DispatchParams& params)
+{
+    context_.submit_and_wait([&](VkCommandBuffer cmd) {
+        // Each submission reads and adds to what the previous one wrote.
+        VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+        barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+        barrier.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
+        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &barrier,
+                             0, nullptr, 0, nullptr);
+        timer_.record_start(cmd);
+        pipeline_->record_bind(cmd, &params);
+        vkCmdDispatch(cmd, (params.tile.z + gpu::RS_WORKGROUP_SIZE_X - 1) / gpu::RS_WORKGROUP_SIZE_X,
+                      (params.tile.w + gpu::RS_WORKGROUP_SIZE_Y - 1) / gpu::RS_WORKGROUP_SIZE_Y, 1);
+        timer_.record_stop(cmd);
+    });
+    gpu_seconds_ += timer_.seconds();
+}
+
+void Renderer::allocate_accumulation(const gpu::FrameParams& frame)
+{
+    if (accumulation_bytes(frame) > context_.info().max_storage_buffer_range)
+        throw DeviceLimitError("a " + std::to_string(frame.image.x) + "x" + std::to_string(frame.image.y) +
+                               " image needs " + mib(accumulation_bytes(frame)) + " of accumulation, over the device's " +
+                               "maxStorageBufferRange of " + mib(context_.info().max_storage_buffer_range));
+    accumulation_.reset();
+    accumulation_.emplace(context_, accumulation_bytes(frame),
+                          VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                          Buffer::Memory::device);
+    pipeline_->bind_buffer(gpu::RS_BINDING_ACCUMULATION, *accumulation_);
+}
+
 Image Renderer::mean() const
 {
     std::vector<glm::vec4> sums(std::size_t(frame_.image.x) * frame_.image.y);
-    download(context_, accumulation_, std::as_writable_bytes(std::span(sums)));
+    download(context_, *accumulation_, std::as_writable_bytes(std::span(sums)));
     Image image(frame_.image.x, frame_.image.y);
     for (std::size_t i = 0; i < sums.size(); ++i)
         image.pixels[i] = sums[i].w > 0.0f ? glm::vec3(sums[i]) / sums[i].w : glm::vec3(0.0f);

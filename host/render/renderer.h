@@ -2,9 +2,11 @@
 // and sample batches, accumulates the samples per pixel, and reads the mean back.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "gpu/buffer.h"
@@ -30,11 +32,22 @@ public:
     Renderer(const VulkanContext& context, const PackedScene& scene, const std::string& integrator,
              const gpu::FrameParams& frame);
 
-    // Clears the accumulation and takes new frame constants (camera, image size stays).
+    // Clears the accumulation and takes new frame constants: camera, settings, and image size (a larger
+    // image than any before reallocates the accumulation buffer).
     void restart(const gpu::FrameParams& frame);
     // Adds `samples` samples per pixel; `progress` is told the samples per pixel done after each batch.
     void add_samples(std::uint32_t samples, const std::function<void(std::uint32_t)>& progress = {});
-    std::uint32_t samples_done() const { return samples_done_; }
+    // Progressive rendering (the viewer): works on a pass of `samples` samples per pixel tile by tile and
+    // returns after the first tile that ends at or past `deadline`; the next call resumes the pass where
+    // this one stopped. Returns true when the pass completed. Until then some tiles hold one pass more than
+    // others, which the per-pixel mean allows for (each pixel's sum carries its own sample count).
+    bool add_samples_until(std::uint32_t samples, std::chrono::steady_clock::time_point deadline);
+    bool pass_in_progress() const { return pass_.has_value(); }
+    std::uint32_t samples_done() const { return samples_done_; } // complete passes only
+    const gpu::FrameParams& frame() const { return frame_; }
+    // vec4 per pixel (rgb radiance sum, w sample count), for passes that read it on the device; valid until
+    // the next restart. Writes to it are complete when add_samples* return.
+    const Buffer& accumulation() const { return *accumulation_; }
     double gpu_seconds() const { return gpu_seconds_; }
 
     Image mean() const; // the accumulated mean radiance per pixel
@@ -54,12 +67,23 @@ private:
     Buffer materials_;
     Buffer lights_;
     Buffer emitters_;
-    Buffer accumulation_;
+    std::optional<Buffer> accumulation_; // reallocated by restart for a larger image
     Buffer counters_;
     std::unique_ptr<ComputePipeline> pipeline_;
     GpuTimer timer_;
     std::uint32_t samples_done_ = 0;
     double gpu_seconds_ = 0.0;
+
+    // A pass of add_samples_until in progress: samples [first, target) per pixel, batch by batch; the
+    // current batch has reached tile `next_tile` in row-major tile order.
+    struct Pass {
+        std::uint32_t target = 0;
+        std::uint32_t batch_first = 0;
+        std::uint32_t next_tile = 0;
+    };
+    std::optional<Pass> pass_;
+    void allocate_accumulation(const gpu::FrameParams& frame);
+    void dispatch(const gpu::DispatchParams& params);
 };
 
 } // namespace rs

@@ -41,7 +41,60 @@ gpu::Material to_gpu_material(const Material& m)
     g.specular_color = glm::vec4(glm::max(m.specular_color, 0.0f), -1.0f);
     g.transmission.w = ior;
     g.flags.x = m.double_sided ? gpu::RS_MATERIAL_DOUBLE_SIDED : 0u;
+
+    const float lobe = phong_exponent(m.roughness) >= max_phong_exponent ? 0.0f : phong_exponent(m.roughness);
+    if (metallic > 0.0f) {
+        g.reflection = glm::vec4(ks, lobe);
+    } else {
+        g.reflection = glm::vec4(specular * glm::max(m.specular_color, 0.0f), lobe);
+        g.transmission = glm::vec4(transmission * base, ior);
+        g.flags.x |= gpu::RS_MATERIAL_FRESNEL;
+    }
+
+    if (m.classic) {
+        const ClassicMaterial& c = *m.classic;
+        g.ambient = glm::vec4(glm::max(c.ka, 0.0f), 0.0f);
+        g.diffuse = glm::vec4(glm::max(c.kd, 0.0f), std::max(c.q, 0.0f));
+        g.specular = glm::vec4(glm::max(c.ks, 0.0f), 0.0f);
+        g.reflection = glm::vec4(glm::max(c.k_refl, 0.0f), std::max(c.glossy_exponent, 0.0f));
+        g.transmission = glm::vec4(glm::max(c.k_trans, 0.0f), ior);
+        g.specular_color.w = c.f0 ? std::clamp(*c.f0, 0.0f, 1.0f) : -1.0f;
+        g.flags.x = (g.flags.x & ~gpu::RS_MATERIAL_FRESNEL) | (c.fresnel ? gpu::RS_MATERIAL_FRESNEL : 0u);
+    }
+    if (m.checker && m.checker->scale > 0.0f)
+        g.checker = glm::vec4(glm::max(m.checker->color, 0.0f), m.checker->scale);
     return g;
+}
+
+float roughness_for_exponent(float q)
+{
+    if (!(q > min_phong_exponent))
+        return 1.0f;
+    return std::clamp(std::pow(2.0f / (q + 2.0f), 0.25f), 0.0f, 1.0f);
+}
+
+void pbr_from_classic(const ClassicMaterial& c, Material& m)
+{
+    auto max_of = [](glm::vec3 v) { return std::max({v.r, v.g, v.b}); };
+    m.metallic = 0.0f;
+    m.transmission = 0.0f;
+    if (max_of(c.k_trans) > 0.0f) {
+        m.transmission = 1.0f;
+        m.base_color = glm::clamp(c.k_trans, 0.0f, 1.0f);
+        m.specular = 1.0f;
+    } else if (max_of(c.k_refl) > 0.0f && max_of(c.kd) <= 0.0f) {
+        m.metallic = 1.0f;
+        m.base_color = glm::clamp(c.k_refl, 0.0f, 1.0f);
+    } else {
+        m.base_color = glm::clamp(c.kd, 0.0f, 1.0f);
+        m.specular = max_of(c.ks) > 0.0f || max_of(c.k_refl) > 0.0f ? 1.0f : 0.0f;
+    }
+    if (c.glossy_exponent > 0.0f)
+        m.roughness = roughness_for_exponent(c.glossy_exponent);
+    else if (max_of(c.k_refl) > 0.0f || max_of(c.k_trans) > 0.0f)
+        m.roughness = 0.0f;
+    else
+        m.roughness = roughness_for_exponent(c.q);
 }
 
 } // namespace rs

@@ -43,6 +43,24 @@
 //   RS_MATERIAL_DOUBLE_SIDED flag says whether the back face emits too (3.9.5: double-sided materials
 //   light both faces). The glTF parameters themselves are copied for the path tracer. base_color's alpha
 //   and the alpha mode are not mapped: everything renders opaque.
+//
+// Reflection and transmission for whitted (k_refl, k_trans, the glossy lobe, Fresnel mode)
+//   A metal (metallic > 0) reflects its ks as a constant k_refl: glTF's metal Fresnel has F0 = base_color,
+//   nearly constant over angle. A dielectric (metallic 0) uses Fresnel mode, whose reflected weight is
+//   F(theta) k_refl and transmitted weight (1 - F(theta)) k_trans, with Schlick's F and F0 from the ior:
+//   k_refl = specular x specular_color (the tint of its specular layer, 0 without one) and
+//   k_trans = transmission x base_color (KHR_materials_transmission; the glass is solid, with the ior
+//   inside: whitted ignores KHR_materials_volume's thin-walled case).
+//   The reflection is a Phong lobe of exponent phong_exponent(roughness) around the mirror direction,
+//   the same lobe as the highlight, so its integral is k_refl; at the exponent's upper clamp
+//   (roughness below about 0.12) it is a perfect mirror (lobe exponent 0).
+//
+// Native materials (ClassicMaterial) give ka, kd, ks, q, k_refl, k_trans, the lobe, the mode and F0
+// directly; they go to the record unchanged. pbr_from_classic() gives such a material the PBR parameters
+// the path tracer reads when the file does not state them.
+//
+// A checker (Checker) alternates kd and base_color with its colour; ka follows kd (scaled by the same
+// ratio per channel) so that the cells keep their contrast in the shadows.
 #pragma once
 
 #include "scene/scene.h"
@@ -58,5 +76,15 @@ inline constexpr float max_phong_exponent = 10000.0f;
 float phong_exponent(float roughness);
 
 gpu::Material to_gpu_material(const Material& material);
+
+// glTF roughness whose phong_exponent() is q (the inverse below the clamp).
+float roughness_for_exponent(float q);
+
+// PBR parameters that show a classic material in the path tracer about as whitted shows it:
+//   glass (k_trans > 0):            transmission 1, base_color = k_trans, metallic 0, specular 1
+//   mirror (k_refl > 0, kd = 0):    metallic 1, base_color = k_refl
+//   otherwise:                      metallic 0, base_color = kd, specular 1 if ks or k_refl > 0 else 0
+// roughness from the glossy lobe (0 for a perfect mirror or glass), else from q; ior is left as it is.
+void pbr_from_classic(const ClassicMaterial& classic, Material& material);
 
 } // namespace rs

@@ -1,5 +1,7 @@
 #include "scene/scene.h"
 
+#include <cmath>
+
 #include <glm/gtc/matrix_inverse.hpp>
 
 namespace rs {
@@ -18,6 +20,35 @@ Bounds Scene::world_bounds() const
     for (const Instance& inst : instances)
         for (const glm::vec3& p : meshes[inst.mesh].positions)
             b.extend(glm::vec3(inst.object_to_world * glm::vec4(p, 1.0f)));
+    for (const Shape& s : shapes) {
+        Bounds sb = shape_bounds(s);
+        if (!sb.empty()) {
+            b.extend(sb.min);
+            b.extend(sb.max);
+        }
+    }
+    return b;
+}
+
+Bounds shape_bounds(const Shape& s)
+{
+    // Half extents per axis: a sphere's radius; a parallelogram's |u| + |v| per axis; an ellipse's
+    // sqrt(u^2 + v^2) per axis (the extreme of cos(phi) u + sin(phi) v).
+    glm::vec3 half(0.0f);
+    switch (s.kind) {
+    case Shape::Kind::sphere: half = glm::vec3(std::abs(s.radius)); break;
+    case Shape::Kind::plane: half = glm::abs(s.u) + glm::abs(s.v); break;
+    case Shape::Kind::disk: half = glm::sqrt(s.u * s.u + s.v * s.v); break;
+    }
+    // Widened by a few float ulps of the coordinates so that rounding never puts the surface outside.
+    glm::vec3 slack = (glm::abs(s.center) + half) * 1e-6f;
+    Bounds b;
+    glm::vec3 lo = s.center - half - slack, hi = s.center + half + slack;
+    auto finite = [](glm::vec3 x) { return std::isfinite(x.x) && std::isfinite(x.y) && std::isfinite(x.z); };
+    if (!finite(lo) || !finite(hi))
+        return b;
+    b.extend(lo);
+    b.extend(hi);
     return b;
 }
 

@@ -14,6 +14,28 @@
 
 namespace rs {
 
+// The classic coefficients of the seed lecture's model (Phong's local term, Whitted's reflection and
+// transmission), as a native scene file gives them. A material that has them uses them as they are; one that
+// has not gets them from its PBR parameters (material.h, the one place for both).
+struct ClassicMaterial {
+    glm::vec3 ka{0.0f};           // ambient reflectance
+    glm::vec3 kd{0.0f};           // diffuse
+    glm::vec3 ks{0.0f};           // specular
+    float q = 1.0f;               // Phong exponent
+    glm::vec3 k_refl{0.0f};       // mirror reflection per channel
+    glm::vec3 k_trans{0.0f};      // transmission per channel; Material::ior is the index inside
+    float glossy_exponent = 0.0f; // Phong lobe exponent of blurred reflection; 0 = perfect mirror
+    bool fresnel = false;         // mix reflection and transmission by Schlick's F instead of the constants
+    std::optional<float> f0;      // Schlick's F0; from the ior when absent
+};
+
+// A procedural checkerboard: cubic cells of side `scale` in world space alternate between the material's
+// own colour (kd, base_color) and `color`.
+struct Checker {
+    glm::vec3 color{0.0f};
+    float scale = 1.0f; // metres
+};
+
 // A material in the parameters of glTF 2.0's pbrMetallicRoughness model and its extensions. Local shading
 // models derive their coefficients from it in one place (material.h).
 struct Material {
@@ -28,6 +50,8 @@ struct Material {
     float transmission = 0.0f;      // KHR_materials_transmission
     glm::vec3 emission{0.0f};       // emitted radiance: emissiveFactor x KHR_materials_emissive_strength
     bool double_sided = false;
+    std::optional<ClassicMaterial> classic; // native scene files; glTF materials leave it empty
+    std::optional<Checker> checker;
 };
 
 // A triangle mesh in its own object space. Every triangle has a material index into Scene::materials.
@@ -37,6 +61,19 @@ struct Mesh {
     std::vector<glm::vec3> normals; // one unit normal per position (computed by the loader when absent)
     std::vector<glm::uvec3> triangles;
     std::vector<std::uint32_t> triangle_materials;
+};
+
+// An analytic primitive in world space, intersected exactly by its implicit equation in the shaders
+// (shaders/shared/intersect_shapes.h) and kept in the same BVH as the triangles. A plane is a finite
+// rectangle (a BVH needs bounds); a disk is an ellipse.
+struct Shape {
+    enum class Kind { sphere, plane, disk };
+    Kind kind = Kind::sphere;
+    glm::vec3 center{0.0f};
+    float radius = 1.0f;            // sphere
+    glm::vec3 u{1.0f, 0.0f, 0.0f};  // plane: half-edge vectors; disk: half axes. The front faces u x v
+    glm::vec3 v{0.0f, 0.0f, -1.0f}; // (the defaults face +Y)
+    std::uint32_t material = 0;
 };
 
 // One placement of a mesh in the world.
@@ -61,9 +98,10 @@ struct Environment {
     float rotation_y = 0.0f;         // radians about +Y
 };
 
-// A punctual light with KHR_lights_punctual's units.
+// A punctual light with KHR_lights_punctual's units, or an area light: geometry (a mesh or shapes) whose
+// material, owned by the light alone, emits; the light only names that material.
 struct Light {
-    enum class Kind { point, spot, directional };
+    enum class Kind { point, spot, directional, area };
     Kind kind = Kind::point;
     glm::vec3 position{0.0f};
     glm::vec3 direction{0.0f, 0.0f, -1.0f}; // unit, the direction the light travels (spot, directional)
@@ -72,6 +110,21 @@ struct Light {
     float range = 0.0f;                     // 0 means infinite
     float inner_cone = 0.0f;                // radians (spot)
     float outer_cone = 0.7853982f;          // radians (spot)
+    std::uint32_t material = 0;             // area: the emitting material of its primitives
+};
+
+// Render settings a scene file may carry (the native format's "render" object); command-line options
+// override them, and what neither gives takes the renderer's defaults.
+struct RenderSettings {
+    std::optional<std::string> integrator;
+    std::optional<std::uint32_t> width;
+    std::optional<std::uint32_t> height;
+    std::optional<std::uint32_t> spp;
+    std::optional<std::uint32_t> seed;
+    std::optional<std::uint32_t> max_depth;
+    std::optional<float> min_contribution;
+    std::optional<std::uint32_t> shadow_rays;
+    std::optional<std::uint32_t> glossy_rays;
 };
 
 struct Bounds {
@@ -92,11 +145,13 @@ struct Scene {
     std::vector<Instance> instances;
     std::vector<Material> materials;
     std::vector<Light> lights;
+    std::vector<Shape> shapes;
     std::optional<Camera> camera;
     Environment environment;
+    RenderSettings render;
 
     std::size_t triangle_count() const; // over all instances
-    Bounds world_bounds() const;
+    Bounds world_bounds() const; // of the instances and the shapes
 };
 
 // World-space triangles of every instance, in instance order, then mesh triangle order.
@@ -108,5 +163,8 @@ struct TriangleSoup {
 };
 
 TriangleSoup flatten(const Scene& scene);
+
+// A box around the shape, widened by rounding slack so that it is safe as a BVH bound (empty if not finite).
+Bounds shape_bounds(const Shape& shape);
 
 } // namespace rs

@@ -17,10 +17,10 @@ Surface surface_at(Hit hit, vec3 direction)
 {
     Triangle tri = triangles[hit.triangle];
     Surface s;
-    // Interpolating the vertices is more accurate than origin + t * direction for the offset that follows
-    // (Wächter and Binder, Ray Tracing Gems, ch. 6).
-    s.position = tri.v0 * hit.bary.x + tri.v1 * hit.bary.y + tri.v2 * hit.bary.z;
-    vec3 ng = normalize(cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
+    // Interpolated or reprojected onto the primitive (shared/intersect_shapes.h): more accurate than
+    // origin + t * direction for the offset that follows (Wächter and Binder, Ray Tracing Gems, ch. 6).
+    vec3 ng;
+    surface_point(tri, hit.bary, s.position, ng);
     vec3 ns = ng;
     if ((tri.flags & RS_TRIANGLE_HAS_NORMALS) != 0u) {
         TriangleShading sh = shading[hit.triangle];

@@ -5,12 +5,12 @@
 #define RAYSTACK_LIB_TRAVERSE_GLSL
 
 #include "lib/bindings.glsl"
-#include "shared/intersect.h"
+#include "shared/intersect_shapes.h"
 
 struct Hit {
     float t;
-    uint triangle; // index into triangles[] (leaf order)
-    vec3 bary;     // weights of v0, v1, v2
+    uint triangle; // index into triangles[] (leaf order): a triangle or an analytic primitive
+    vec3 bary;     // weights of v0, v1, v2; for analytic primitives what shared/intersect_shapes.h says
 };
 
 // Zero components become a tiny value of the same sign, so that the slab test never computes 0 * inf.
@@ -46,7 +46,7 @@ bool traverse(vec3 origin, vec3 direction, float t_min, float t_max, bool any_hi
                 Triangle tri = triangles[i];
                 float t;
                 vec3 bary;
-                if (intersect_triangle(wr, tri.v0, tri.v1, tri.v2, t_min, hit.t, t, bary)) {
+                if (intersect_primitive(wr, origin, direction, tri, t_min, hit.t, t, bary)) {
                     hit.t = t;
                     hit.triangle = i;
                     hit.bary = bary;

@@ -35,7 +35,8 @@ RS_CONST(uint, RS_BINDING_LIGHTS, 5u);       // Light[]
 RS_CONST(uint, RS_BINDING_ACCUMULATION, 6u); // vec4[] per pixel: rgb radiance sum, w sample count
 RS_CONST(uint, RS_BINDING_COUNTERS, 7u);     // RenderCounters
 RS_CONST(uint, RS_BINDING_EMITTERS, 8u);     // Emitter[]
-RS_CONST(uint, RS_BINDING_COUNT, 9u);
+RS_CONST(uint, RS_BINDING_ENVIRONMENT, 9u);  // vec4[]: the environment map and its sampling tables (EnvironmentMap)
+RS_CONST(uint, RS_BINDING_COUNT, 10u);
 
 // Compute workgroup size of every integrator: 8x8 = 64 invocations, a multiple of lavapipe's 8-wide and
 // NVIDIA's 32-wide subgroups.
@@ -141,10 +142,15 @@ struct FrameParams {
     vec4 lens;           // x: thin-lens aperture radius (0 = pinhole), y: focus distance, metres; z, w unused
     uvec4 image;         // x: width, y: height, z: light count, w: triangle count
     uvec4 options;       // x: seed, y: RS_FRAME_* flags, z: emitter count, w unused
-    vec4 environment;    // rgb: constant radiance of rays that leave the scene (Scene::environment.color); w unused
+    vec4 environment;    // rgb: constant radiance of rays that leave the scene (Scene::environment.color), which
+                         // scales the map when there is one; w: the map's rotation about +Y, radians
     uvec4 tracing;       // x: max depth (camera rays 0), y: shadow rays per area light and hit,
                          // z: glossy rays per camera-ray hit; w unused
     vec4 tracing_limits; // x: min contribution (luminance of a ray's weight below which it is not traced)
+    uvec4 path;          // path tracer: x: max path length in segments (the camera ray is 1), y: the path length
+                         // from which Russian roulette runs; z, w: environment map width and height (0: no map)
+    vec4 path_lights;    // x: 1 / the emitters' total power as build_emitters weighs it (sum of luminance x area),
+                         // 0 without emitters: the density per unit area of an emitter point is luminance(Le) x this
 };
 RS_CONST(uint, RS_FRAME_JITTER, 1u); // jitter sample positions over the pixel (box filter)
 
@@ -172,9 +178,10 @@ static_assert(sizeof(TriangleShading) == 48);
 static_assert(sizeof(Material) == 176 && offsetof(Material, emission) == 48 && offsetof(Material, flags) == 160);
 static_assert(sizeof(Emitter) == 16);
 static_assert(sizeof(Light) == 80 && offsetof(Light, kind) == 64);
-static_assert(sizeof(FrameParams) == 176 && offsetof(FrameParams, image) == 96 && offsetof(FrameParams, options) == 112 &&
+static_assert(sizeof(FrameParams) == 208 && offsetof(FrameParams, image) == 96 && offsetof(FrameParams, options) == 112 &&
               offsetof(FrameParams, environment) == 128 && offsetof(FrameParams, tracing) == 144 &&
-              offsetof(FrameParams, tracing_limits) == 160);
+              offsetof(FrameParams, tracing_limits) == 160 &&
+              offsetof(FrameParams, path) == 176 && offsetof(FrameParams, path_lights) == 192);
 static_assert(sizeof(DispatchParams) == 32);
 } // namespace rs::gpu
 #endif

@@ -1,0 +1,96 @@
+// raystack bench: the benchmark suite (host/bench/bench_suite.h) or one external ray batch
+// (host/bench/external_batch.h).
+#include <iostream>
+#include <sstream>
+
+#include "app/commands.h"
+#include "bench/bench_suite.h"
+#include "bench/external_batch.h"
+
+namespace rs::app {
+
+namespace {
+struct BenchOptions {
+    bool quick = false;
+    bool smoke = false;
+    std::string json;
+    std::vector<std::string> scenes;
+    std::string mesh;
+    std::string rays;
+    bool any_hit = false;
+    std::string out;
+    int repeats = 5;
+    std::optional<std::uint32_t> device;
+    bool validate = false;
+};
+
+// The parent folder of an output file must exist, checked before minutes of measuring.
+bool writable_parent(const std::string& file, const char* option)
+{
+    std::error_code e;
+    const std::filesystem::path parent = std::filesystem::absolute(file, e).parent_path();
+    if (e || !std::filesystem::is_directory(parent, e)) {
+        std::cerr << "raystack: error: " << option << " " << file << ": the folder " << parent.string()
+                  << " does not exist\n";
+        return false;
+    }
+    return true;
+}
+} // namespace
+
+Command add_bench_command(CLI::App& app)
+{
+    auto o = std::make_shared<BenchOptions>();
+    CLI::App* sub = app.add_subcommand(
+        "bench", "Benchmark: BVH build and ray traversal on generated and file scenes, side by side with Embree; or one "
+                 "external ray batch (--mesh, --rays)");
+    sub->add_flag("--quick", o->quick, "A small subset (10k and 100k triangles, 320x180 rays): about a minute");
+    sub->add_flag("--smoke", o->smoke, "Seconds: two tiny meshes and the Cornell box (for the test suite)")->group("");
+    sub->add_option("--json", o->json, "Also write every measurement as a JSON record to FILE");
+    sub->add_option("--scene", o->scenes, "Run only the scenes whose name starts with this (repeatable)");
+    auto* mesh = sub->add_option("--mesh", o->mesh, "External batch: a mesh file (MSH1, see docs/benchmarks.md)");
+    auto* rays = sub->add_option("--rays", o->rays, "External batch: a ray file (RAY1)");
+    auto* any = sub->add_flag("--any-hit", o->any_hit, "External batch: any-hit (shadow) queries instead of closest hit");
+    auto* out = sub->add_option("--out", o->out, "External batch: write per ray (t, primitive id) to FILE (HIT1)");
+    auto* repeats = sub->add_option("--repeats", o->repeats, "External batch: timed passes (default 5)")->check(CLI::Range(1, 1000));
+    mesh->needs(rays);
+    rays->needs(mesh);
+    any->needs(mesh);
+    out->needs(mesh);
+    repeats->needs(mesh);
+    sub->add_option("--device", o->device, "Index of the Vulkan device (see raystack info)");
+    sub->add_flag("--validate", o->validate, "Enable the Vulkan validation layers");
+    sub->footer("The external batch prints Mrays/s, the hit count and the sum of hit distances; the suite prints a "
+                "table and, with --json, one record per measurement. docs/benchmarks.md has the formats and figures.");
+    return {sub, [o]() {
+        if (!o->mesh.empty()) {
+            if (o->quick || o->smoke || !o->json.empty() || !o->scenes.empty()) {
+                std::cerr << "raystack: error: --mesh/--rays trace one external batch; --quick, --json and --scene are "
+                             "for the suite\n";
+                return 2;
+            }
+            if (!o->out.empty() && !writable_parent(o->out, "--out"))
+                return 1;
+            bench::ExternalBatchOptions e{o->mesh, o->rays, o->any_hit, o->out, o->repeats, o->device, o->validate};
+            return bench::run_external_batch(e, std::cout, std::cerr);
+        }
+        if (!o->json.empty() && !writable_parent(o->json, "--json"))
+            return 1;
+        bench::SuiteOptions s;
+        s.size = o->smoke ? bench::SuiteSize::smoke : o->quick ? bench::SuiteSize::quick : bench::SuiteSize::full;
+        s.device = o->device;
+        s.validate = o->validate;
+        s.json = o->json;
+        s.scenes = o->scenes;
+        std::ostringstream command;
+        command << "raystack bench" << (o->quick ? " --quick" : "") << (o->smoke ? " --smoke" : "");
+        for (const std::string& scene : o->scenes)
+            command << " --scene " << scene;
+        if (!o->json.empty())
+            command << " --json " << o->json;
+        s.command = command.str();
+        return bench::run_suite(s, std::cout, std::cerr);
+    }};
+}
+
+} // namespace rs::app

@@ -1,0 +1,508 @@
+#include "bench/bench_suite.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <sstream>
+
+#include "bench/agreement.h"
+#include "bench/bench_report.h"
+#include "bench/bench_scenes.h"
+#include "bench/cpu_tracer.h"
+#include "bench/embree_tracer.h"
+#include "bench/gpu_tracer.h"
+#include "bench/inner_loop.h"
+#include "bench/ray_batches.h"
+#include "bench/traced_scene.h"
+#include "bvh/bvh_traversal.h"
+#include "gpu/vk_check.h"
+#include "gpu/vulkan_context.h"
+#include "render/renderer.h"
+#include "scene/scene_error.h"
+
+namespace rs::bench {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr std::uint64_t kSeed = 1;
+
+struct Plan {
+    std::vector<std::size_t> generated_sizes;
+    std::uint32_t width, height;   // primary rays; the incoherent batch has as many rays
+    int build_repeats;
+    int trace_repeats;             // GPU and Embree
+    int cpu_repeats;               // raystack's traversal as native C++
+    bool scene_files;              // the Cornell boxes and the largest assimp glTF
+    bool largest_gltf;
+    std::uint32_t loop_rays, loop_primitives, loop_passes;
+};
+
+Plan plan_for(SuiteSize size)
+{
+    switch (size) {
+    case SuiteSize::full: return {{10000, 100000, 1000000, 4000000}, 1280, 720, 3, 5, 3, true, true, 16384, 64, 64};
+    case SuiteSize::quick: return {{10000, 100000}, 320, 180, 3, 3, 2, true, false, 4096, 64, 16};
+    case SuiteSize::smoke: return {{2000}, 64, 36, 2, 2, 1, true, false, 256, 16, 2};
+    }
+    return plan_for(SuiteSize::full);
+}
+
+struct SceneSource {
+    std::string name;
+    std::function<BenchScene()> make;
+};
+
+// Where the project's files are: the working directory when it is a checkout, else the checkout this
+// binary was built from.
+fs::path project_file(const fs::path& relative)
+{
+    std::error_code e;
+    if (fs::exists(relative, e))
+        return relative;
+    return fs::path(RAYSTACK_SOURCE_DIR) / relative;
+}
+
+std::vector<SceneSource> scene_sources(const Plan& plan, SuiteSize size, std::ostream& log)
+{
+    std::vector<SceneSource> sources;
+    const Generator generators[] = {Generator::displaced_sphere, Generator::random_triangles, Generator::box_city};
+    for (std::size_t n : plan.generated_sizes)
+        for (Generator g : generators) {
+            if (size == SuiteSize::smoke && g == Generator::random_triangles)
+                continue;
+            sources.push_back({std::string(generator_name(g)) + "-" + short_count(n), [g, n] { return generate_scene(g, n, kSeed); }});
+        }
+    if (!plan.scene_files)
+        return sources;
+    const fs::path project = project_file("scenes/cornell-box.gltf");
+    sources.push_back({"cornell-box", [project] { return load_bench_scene(project, "cornell-box"); }});
+    if (size == SuiteSize::smoke)
+        return sources;
+    const fs::path shared = project_file("../shared/scenes/cornell/cornell.gltf");
+    std::error_code e;
+    if (fs::exists(shared, e))
+        sources.push_back({"shared-cornell", [shared] { return load_bench_scene(shared, "shared-cornell"); }});
+    else
+        log << "raystack bench: ../shared/scenes/cornell/cornell.gltf not found: that scene is left out\n";
+    if (plan.largest_gltf) {
+        const std::vector<fs::path> files = gltf_files_by_size("/usr/share/assimp/models/glTF2");
+        if (files.empty())
+            log << "raystack bench: no glTF files in /usr/share/assimp/models/glTF2 (Debian: assimp-testmodels): that "
+                   "scene is left out\n";
+        else
+            sources.push_back({"assimp-largest", [files, &log] {
+                                   for (const fs::path& f : files) {
+                                       try {
+                                           return load_bench_scene(f, "assimp-" + f.stem().string());
+                                       } catch (const SceneError& e) {
+                                           log << "raystack bench: skipping " << f.string() << ": " << e.what() << "\n";
+                                       }
+                                   }
+                                   throw SceneError("no glTF file in /usr/share/assimp/models/glTF2 loads");
+                               }});
+    }
+    return sources;
+}
+
+bool selected(const std::string& name, const std::vector<std::string>& filters)
+{
+    if (filters.empty())
+        return true;
+    return std::any_of(filters.begin(), filters.end(), [&](const std::string& f) { return name.rfind(f, 0) == 0; });
+}
+
+std::string cpu_model()
+{
+    std::ifstream in("/proc/cpuinfo");
+    for (std::string line; std::getline(in, line);)
+        if (line.rfind("model name", 0) == 0) {
+            const auto colon = line.find(':');
+            return colon == std::string::npos ? line : line.substr(colon + 2);
+        }
+    return "unknown CPU";
+}
+
+std::string now_utc()
+{
+    const std::time_t t = std::time(nullptr);
+    char text[64];
+    std::strftime(text, sizeof(text), "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&t));
+    return text;
+}
+
+std::string fixed(double v, int precision)
+{
+    char text[48];
+    std::snprintf(text, sizeof(text), "%.*f", precision, v);
+    return text;
+}
+
+std::string pad(std::string s, std::size_t width)
+{
+    if (s.size() < width)
+        s.append(width - s.size(), ' ');
+    return s;
+}
+
+struct BatchFigures {
+    std::string name;
+    std::size_t rays = 0;
+    Measurement gpu, cpu, embree1_one, embree1_all, embree8_one, embree8_all;
+    bool gpu_skipped = false;
+};
+
+struct SceneSummary {
+    std::string name;
+    std::size_t triangles = 0;
+    double build_ratio = 0.0; // raystack / Embree build seconds, all threads (0: no Embree)
+    std::vector<BatchFigures> batches;
+};
+
+class Suite {
+public:
+    Suite(const SuiteOptions& options, std::ostream& out, std::ostream& log)
+        : options_(options), plan_(plan_for(options.size)), out_(out), log_(log), threads_(hardware_threads())
+    {
+    }
+    int run();
+
+private:
+    void bench_scene(const BenchScene& scene);
+    void inner_loops();
+    void summary();
+    void correctness_failure(const std::string& what)
+    {
+        failures_.push_back(what);
+        log_ << "raystack bench: correctness: " << what << "\n";
+    }
+
+    const SuiteOptions& options_;
+    Plan plan_;
+    std::ostream& out_;
+    std::ostream& log_;
+    unsigned threads_;
+    std::unique_ptr<VulkanContext> context_;
+    Report report_;
+    std::vector<SceneSummary> summaries_;
+    std::vector<std::string> failures_;
+};
+
+int Suite::run()
+{
+    context_ = std::make_unique<VulkanContext>(ContextOptions{options_.validate, options_.device});
+    const DeviceInfo& d = context_->info();
+    const std::string threads = std::to_string(threads_);
+    report_.set_context("device", d.name);
+    report_.set_context("driver", d.driver_name + " " + d.driver_info);
+    report_.set_context("cpu", cpu_model());
+    report_.set_context("threads", threads);
+    report_.set_context("embree", embree_description());
+    report_.set_context("date", now_utc());
+    report_.set_context("command", options_.command);
+    report_.set_context("suite", options_.size == SuiteSize::full ? "full" : options_.size == SuiteSize::quick ? "quick" : "smoke");
+    out_ << "raystack bench (" << (options_.size == SuiteSize::full ? "full" : options_.size == SuiteSize::quick ? "quick" : "smoke")
+         << "), " << now_utc() << "\n"
+         << "  device: " << d.name << " (" << device_type_name(d.type) << "), " << d.driver_name << " " << d.driver_info
+         << ", subgroup " << d.subgroup_size << ", timestamps " << (d.timestamps ? "yes" : "no (wall clock)") << "\n"
+         << "  host:   " << cpu_model() << ", " << threads << " threads\n"
+         << "  peer:   " << embree_description()
+         << (embree_available() ? "" : ": raystack runs alone, without ratios or the agreement check") << "\n"
+         << "  figures: median [min..max] of repeats; '!' marks a spread over "
+         << int(Measurement::spread_limit * 100) << "% of the median, too wide to trust\n"
+         << "  'N thr' = " << threads << " threads; GPU = trace_rays.comp on the device; cpu = the same traversal as native "
+         << "C++ (host/bvh); embree1 = rtcIntersect1/rtcOccluded1, embree8 = rtcIntersect8/rtcOccluded8\n";
+
+    for (const SceneSource& source : scene_sources(plan_, options_.size, log_)) {
+        if (!selected(source.name, options_.scenes))
+            continue;
+        log_ << "raystack bench: " << source.name << "\n";
+        try {
+            bench_scene(source.make());
+        } catch (const SceneError& e) {
+            log_ << "raystack bench: " << source.name << " left out: " << e.what() << "\n";
+            report_.add({{"scene", source.name}, {"kind", "scene"}, {"status", "skipped-load-error"}, {"note", e.what()}});
+        }
+    }
+    if (options_.scenes.empty())
+        inner_loops();
+    summary();
+
+    out_ << "\npath tracer samples/s (512x512, Cornell box and a 1M-triangle scene): pending, the path integrator is "
+            "not in this build yet\n";
+    report_.add({{"kind", "path_tracer"}, {"status", "pending"}, {"note", "the path integrator is not in this build yet"}});
+    if (report_.wide_spreads() > 0)
+        out_ << "\n" << report_.wide_spreads() << " figure(s) marked '!': their spread is too wide to trust (another load "
+             << "on the machine?); rerun them\n";
+    if (context_->validating() && context_->validation_messages() > 0)
+        failures_.push_back(std::to_string(context_->validation_messages()) + " Vulkan validation message(s)");
+
+    if (!options_.json.empty())
+        report_.write_json(options_.json);
+    if (!failures_.empty()) {
+        log_ << "raystack: error: the benchmark's correctness check failed: " << failures_.front()
+             << (failures_.size() > 1 ? " (and " + std::to_string(failures_.size() - 1) + " more above)" : "") << "\n";
+        return 1;
+    }
+    return 0;
+}
+
+void Suite::bench_scene(const BenchScene& scene)
+{
+    const std::size_t triangles = scene.triangle_count();
+    const double mtris = double(triangles) * 1e-6;
+    const std::string name = scene.name;
+    out_ << "\n== " << name << ": " << triangles << " triangles (" << scene.origin << ")\n";
+    SceneSummary summary{name, triangles, 0.0, {}};
+
+    // BVH build: a fresh build per repeat, 1 thread and all threads.
+    BvhBuildOptions one_thread;
+    one_thread.threads = 1;
+    BvhBuildOptions all_threads;
+    all_threads.threads = int(threads_);
+    auto build_rate = [&](const BvhBuildOptions& o) {
+        return measure_rate(plan_.build_repeats, mtris, [&] { return wall_seconds([&] { (void)build_bvh(scene.positions, o); }); });
+    };
+    const Measurement build1 = build_rate(one_thread);
+    const Measurement buildn = build_rate(all_threads);
+    const TracedScene traced = prepare_scene(scene.positions, all_threads);
+    const BvhStats stats = bvh_stats(traced.bvh);
+    const std::uint64_t trace_bytes = traced.bvh.nodes.size() * sizeof(gpu::BvhNode) + traced.triangles.size() * sizeof(gpu::Triangle);
+    const double bytes_per_triangle = triangles ? double(trace_bytes) / double(triangles) : 0.0;
+    json base{{"scene", name}, {"triangles", triangles}};
+    auto with = [&](json extra) {
+        json j = base;
+        j.update(extra);
+        return j;
+    };
+    report_.add(with({{"kind", "build"}, {"tracer", "raystack"}, {"threads", 1}, {"unit", "Mtriangles/s"}}), build1);
+    report_.add(with({{"kind", "build"}, {"tracer", "raystack"}, {"threads", threads_}, {"unit", "Mtriangles/s"}}), buildn);
+    report_.add(with({{"kind", "bvh"},
+                      {"tracer", "raystack"},
+                      {"nodes", stats.node_count},
+                      {"leaves", stats.leaf_count},
+                      {"depth", stats.depth},
+                      {"mean_leaf_size", stats.mean_leaf_size},
+                      {"sah_cost", stats.sah_cost},
+                      {"device_bytes", trace_bytes},
+                      {"device_bytes_per_triangle", bytes_per_triangle},
+                      {"device_bytes_per_triangle_with_normals", bytes_per_triangle + double(sizeof(gpu::TriangleShading))}}));
+
+    out_ << "  build  Mtri/s   raystack 1 thr " << format_measurement(build1) << ", " << threads_ << " thr "
+         << format_measurement(buildn);
+    std::unique_ptr<EmbreeTracer> embree;
+    if (embree_available()) {
+        Measurement e1, en;
+        {
+            EmbreeTracer single(scene.positions, 1);
+            e1 = measure_rate(plan_.build_repeats, mtris, [&] { return single.rebuild(); });
+        }
+        embree = std::make_unique<EmbreeTracer>(scene.positions, threads_);
+        en = measure_rate(plan_.build_repeats, mtris, [&] { return embree->rebuild(); });
+        report_.add(with({{"kind", "build"}, {"tracer", "embree"}, {"threads", 1}, {"unit", "Mtriangles/s"}}), e1);
+        report_.add(with({{"kind", "build"}, {"tracer", "embree"}, {"threads", threads_}, {"unit", "Mtriangles/s"}}), en);
+        // Time ratio: raystack's seconds over Embree's (below 1: raystack builds faster).
+        summary.build_ratio = buildn.median > 0 ? en.median / buildn.median : 0.0;
+        const double ratio1 = build1.median > 0 ? e1.median / build1.median : 0.0;
+        report_.add(with({{"kind", "ratio"}, {"what", "build time raystack/embree"}, {"threads", 1}, {"value", ratio1}}));
+        report_.add(with({{"kind", "ratio"}, {"what", "build time raystack/embree"}, {"threads", threads_}, {"value", summary.build_ratio}}));
+        out_ << "; embree (medium) 1 thr " << format_measurement(e1) << ", " << threads_ << " thr " << format_measurement(en)
+             << "\n         time ratio raystack/embree: 1 thr " << fixed(ratio1, 2) << "x, " << threads_ << " thr "
+             << fixed(summary.build_ratio, 2) << "x";
+        report_.add(with({{"kind", "memory"}, {"tracer", "embree"}, {"bytes", embree->scene_bytes()},
+                          {"bytes_per_triangle", triangles ? double(embree->scene_bytes()) / double(triangles) : 0.0}}));
+    }
+    out_ << "\n  bvh    " << stats.node_count << " nodes, " << stats.leaf_count << " leaves (mean " << fixed(stats.mean_leaf_size, 2)
+         << "), depth " << stats.depth << ", SAH cost " << fixed(stats.sah_cost, 2) << "; device " << fixed(bytes_per_triangle, 1)
+         << " B/triangle for tracing (" << fixed(bytes_per_triangle + sizeof(gpu::TriangleShading), 1)
+         << " with vertex normals)";
+    if (embree)
+        out_ << "; embree " << fixed(triangles ? double(embree->scene_bytes()) / double(triangles) : 0.0, 1)
+             << " B/triangle (its whole scene, vertex and index copies included)";
+    out_ << "\n";
+
+    // Ray batches; secondary rays start where the CPU traversal finds the primary hits, so the batches do not
+    // depend on the device.
+    std::vector<RayBatch> batches;
+    batches.push_back({"primary", false, primary_rays(scene.camera, plan_.width, plan_.height)});
+    batches.push_back({"incoherent", false, incoherent_rays(scene.bounds(), std::size_t(plan_.width) * plan_.height, kSeed)});
+    const std::vector<gpu::TraceHit> primary_hits = trace_on_cpu(traced, batches[0].rays, false, threads_);
+    batches.push_back({"diffuse", false, diffuse_rays(batches[0].rays, primary_hits, scene.positions, kSeed)});
+    batches.push_back({"shadow", true, shadow_rays(batches[0].rays, primary_hits, scene.positions, scene.light)});
+
+    std::unique_ptr<GpuTracer> gpu;
+    std::string gpu_skip;
+    try {
+        gpu = std::make_unique<GpuTracer>(*context_, traced);
+    } catch (const DeviceLimitError& e) {
+        gpu_skip = e.what();
+        out_ << "  gpu    skipped-over-limit: " << gpu_skip << "\n";
+        report_.add(with({{"kind", "trace"}, {"tracer", "raystack-gpu"}, {"status", "skipped-over-limit"}, {"note", gpu_skip}}));
+    }
+
+    out_ << "  rays   Mrays/s          " << pad("gpu", 24) << pad("cpu " + std::to_string(threads_) + " thr", 24);
+    if (embree)
+        out_ << pad("embree1 1 thr", 24) << pad("embree1 " + std::to_string(threads_) + " thr", 24) << pad("embree8 1 thr", 24)
+             << pad("embree8 " + std::to_string(threads_) + " thr", 24) << "gpu/embree1  gpu/embree8";
+    out_ << "\n";
+    std::vector<std::string> agreement_lines;
+    for (const RayBatch& batch : batches) {
+        BatchFigures f;
+        f.name = batch.name;
+        f.rays = batch.rays.size();
+        const double mrays = double(batch.rays.size()) * 1e-6;
+        json what = with({{"kind", "trace"}, {"rays", batch.name}, {"ray_count", batch.rays.size()}, {"unit", "Mrays/s"}});
+        auto record = [&](const char* tracer, unsigned threads, const Measurement& m) {
+            json j = what;
+            j["tracer"] = tracer;
+            j["threads"] = threads;
+            report_.add(j, m);
+        };
+
+        std::vector<gpu::TraceHit> gpu_hits;
+        if (gpu) {
+            gpu->set_rays(batch.rays);
+            gpu->trace(batch.any_hit); // warm-up: first-use costs stay out of the figures
+            f.gpu = measure_rate(plan_.trace_repeats, mrays, [&] { return gpu->trace(batch.any_hit); });
+            gpu_hits = gpu->hits();
+            record("raystack-gpu", 0, f.gpu);
+        } else {
+            f.gpu_skipped = true;
+        }
+        std::vector<gpu::TraceHit> cpu_hits;
+        f.cpu = measure_rate(plan_.cpu_repeats, mrays, [&] {
+            return wall_seconds([&] { cpu_hits = trace_on_cpu(traced, batch.rays, batch.any_hit, threads_); });
+        });
+        record("raystack-cpu", threads_, f.cpu);
+
+        auto blocker = [&](std::size_t i) {
+            const gpu::TraceRay& r = batch.rays[i];
+            const auto h = trace_closest(traced.bvh, traced.triangles, Ray{r.origin, r.direction, r.t_min, r.t_max});
+            return h ? traced.triangles[h->triangle].source : gpu::RS_TRACE_MISS;
+        };
+        // The GPU kernel against the same traversal on the CPU: only float contraction differs, so a
+        // disagreement beyond edge cases is a bug.
+        if (gpu) {
+            const Agreement a = compare_hits(batch.rays, gpu_hits, cpu_hits, scene.positions, batch.any_hit, blocker);
+            report_.add(with({{"kind", "agreement"}, {"rays", batch.name}, {"tracer", "raystack-gpu"}, {"reference", "raystack-cpu"},
+                              {"agree", a.agree}, {"ties", a.ties}, {"edges", a.edges}, {"other", a.other}, {"ray_count", a.rays},
+                              {"agree_fraction", a.agree_fraction()}}));
+            agreement_lines.push_back(batch.name + " gpu vs cpu: " + a.summary());
+            if (!a.acceptable() || a.other > 0)
+                correctness_failure(name + " " + batch.name + ": GPU kernel vs CPU traversal: " + a.summary());
+        }
+        if (embree) {
+            std::vector<gpu::TraceHit> embree_hits, ignored;
+            auto embree_rate = [&](EmbreeApi api, unsigned threads, std::vector<gpu::TraceHit>& hits) {
+                embree->trace(batch.rays, batch.any_hit, api, threads, hits); // warm-up
+                return measure_rate(plan_.trace_repeats, mrays,
+                                    [&] { return embree->trace(batch.rays, batch.any_hit, api, threads, hits); });
+            };
+            f.embree1_one = embree_rate(EmbreeApi::single, 1, ignored);
+            f.embree1_all = embree_rate(EmbreeApi::single, threads_, embree_hits);
+            f.embree8_one = embree_rate(EmbreeApi::packet8, 1, ignored);
+            f.embree8_all = embree_rate(EmbreeApi::packet8, threads_, ignored);
+            record("embree1", 1, f.embree1_one);
+            record("embree1", threads_, f.embree1_all);
+            record("embree8", 1, f.embree8_one);
+            record("embree8", threads_, f.embree8_all);
+            const std::vector<gpu::TraceHit>& ours = gpu ? gpu_hits : cpu_hits;
+            const Agreement a = compare_hits(batch.rays, ours, embree_hits, scene.positions, batch.any_hit, blocker);
+            report_.add(with({{"kind", "agreement"}, {"rays", batch.name}, {"tracer", gpu ? "raystack-gpu" : "raystack-cpu"},
+                              {"reference", "embree1"}, {"agree", a.agree}, {"ties", a.ties}, {"edges", a.edges},
+                              {"other", a.other}, {"ray_count", a.rays}, {"agree_fraction", a.agree_fraction()}}));
+            agreement_lines.push_back(batch.name + std::string(gpu ? " gpu" : " cpu") + " vs embree: " + a.summary());
+            if (!a.acceptable())
+                correctness_failure(name + " " + batch.name + ": raystack vs Embree: " + a.summary());
+            if (gpu) {
+                report_.add(with({{"kind", "ratio"}, {"what", "Mrays/s raystack-gpu/embree1"}, {"rays", batch.name},
+                                  {"threads", threads_}, {"value", f.gpu.median / std::max(f.embree1_all.median, 1e-12)}}));
+                report_.add(with({{"kind", "ratio"}, {"what", "Mrays/s raystack-gpu/embree8"}, {"rays", batch.name},
+                                  {"threads", threads_}, {"value", f.gpu.median / std::max(f.embree8_all.median, 1e-12)}}));
+            }
+        }
+
+        out_ << "  " << pad(batch.name, 10) << " " << pad(std::to_string(f.rays), 8) << " "
+             << pad(f.gpu_skipped ? "skipped-over-limit" : format_measurement(f.gpu), 24) << pad(format_measurement(f.cpu), 24);
+        if (embree) {
+            out_ << pad(format_measurement(f.embree1_one), 24) << pad(format_measurement(f.embree1_all), 24)
+                 << pad(format_measurement(f.embree8_one), 24) << pad(format_measurement(f.embree8_all), 24);
+            if (!f.gpu_skipped)
+                out_ << pad(fixed(f.gpu.median / std::max(f.embree1_all.median, 1e-12), 3) + "x", 13)
+                     << fixed(f.gpu.median / std::max(f.embree8_all.median, 1e-12), 3) << "x";
+        }
+        out_ << "\n";
+        summary.batches.push_back(f);
+    }
+    for (const std::string& line : agreement_lines)
+        out_ << "  check  " << line << "\n";
+    summaries_.push_back(summary);
+}
+
+void Suite::inner_loops()
+{
+    out_ << "\n== inner loops, the same arithmetic (shared/intersect.h) on the device and as native C++ ("
+         << plan_.loop_rays << " rays x " << plan_.loop_primitives << " primitives x " << plan_.loop_passes << " passes)\n"
+         << "  " << pad("loop", 26) << pad("device Mtests/s", 26) << pad("native 1 thr", 26)
+         << pad("native " + std::to_string(threads_) + " thr", 26) << "native/device (same threads)\n";
+    for (LoopKind kind : {LoopKind::boxes, LoopKind::triangles}) {
+        const InnerLoopResult r =
+            run_inner_loop(*context_, kind, plan_.loop_rays, plan_.loop_primitives, plan_.loop_passes, plan_.trace_repeats);
+        const double ratio = r.gpu.median > 0 ? r.cpu_all.median / r.gpu.median : 0.0;
+        out_ << "  " << pad(loop_kind_name(kind), 26) << pad(format_measurement(r.gpu, 1), 26)
+             << pad(format_measurement(r.cpu_one, 1), 26) << pad(format_measurement(r.cpu_all, 1), 26) << fixed(ratio, 2)
+             << "x   (hits: device " << r.gpu_hits << ", native " << r.cpu_hits << ")\n";
+        json what{{"kind", "inner_loop"}, {"loop", loop_kind_name(kind)}, {"unit", "Mtests/s"}};
+        json j = what;
+        j["tracer"] = "device";
+        report_.add(j, r.gpu);
+        j["tracer"] = "native";
+        j["threads"] = 1;
+        report_.add(j, r.cpu_one);
+        j["threads"] = threads_;
+        report_.add(j, r.cpu_all);
+    }
+}
+
+void Suite::summary()
+{
+    if (summaries_.empty())
+        return;
+    out_ << "\n== summary: raystack GPU Mrays/s (ratio to Embree rtcIntersect1/rtcOccluded1 on " << threads_
+         << " threads); build time ratio raystack/embree on " << threads_ << " threads\n";
+    out_ << "  " << pad("scene", 22) << pad("triangles", 11) << pad("build", 8);
+    for (const char* n : {"primary", "incoherent", "diffuse", "shadow"})
+        out_ << pad(n, 20);
+    out_ << "\n";
+    for (const SceneSummary& s : summaries_) {
+        out_ << "  " << pad(s.name, 22) << pad(short_count(s.triangles), 11)
+             << pad(s.build_ratio > 0 ? fixed(s.build_ratio, 2) + "x" : "-", 8);
+        for (const BatchFigures& f : s.batches) {
+            std::string cell = f.gpu_skipped ? "over limit" : fixed(f.gpu.median, 2);
+            if (!f.gpu_skipped && f.embree1_all.median > 0)
+                cell += " (" + fixed(f.gpu.median / f.embree1_all.median, 3) + "x)";
+            out_ << pad(cell, 20);
+        }
+        out_ << "\n";
+    }
+}
+
+} // namespace
+
+int run_suite(const SuiteOptions& options, std::ostream& out, std::ostream& log)
+{
+    try {
+        Suite suite(options, out, log);
+        return suite.run();
+    } catch (const std::exception& e) {
+        log << "raystack: error: " << e.what() << "\n";
+        return 1;
+    }
+}
+
+} // namespace rs::bench

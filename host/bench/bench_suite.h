@@ -1,0 +1,37 @@
+// `raystack bench`: the fixed, deterministic benchmark suite. For each scene: BVH build time (1 and all
+// threads), its shape and device bytes; then the ray batches of ray_batches.h traced by the GPU kernel
+// (timestamps), by the same traversal as native C++, and by Embree (single rays and 8-ray packets, 1 and
+// all threads), with raystack/Embree ratios and a ray-by-ray agreement check. Every figure is the median
+// of repeats with its range.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace rs::bench {
+
+enum class SuiteSize {
+    full,  // 10k .. 4M triangles, 1280x720 primary rays: minutes
+    quick, // 10k and 100k, 320x180: about a minute, for a smoke run by hand
+    smoke, // two 2k-triangle meshes and the project's Cornell box, 64x36: seconds, for the test suite
+};
+
+struct SuiteOptions {
+    SuiteSize size = SuiteSize::full;
+    std::optional<std::uint32_t> device;
+    bool validate = false;
+    std::filesystem::path json;       // empty: no JSON file
+    std::string command;              // the command line, for the record
+    std::vector<std::string> scenes;  // run only the scenes whose name starts with one of these (empty: all)
+};
+
+// Prints the table on `out` and progress on `log`. Returns the exit code: 0, or 1 after a one-line
+// "raystack: error: ..." on `log` (no device, an unwritable JSON file, or a correctness check that failed:
+// the GPU kernel disagreeing with the CPU traversal, or agreement with Embree under 99.99%).
+int run_suite(const SuiteOptions& options, std::ostream& out, std::ostream& log);
+
+} // namespace rs::bench

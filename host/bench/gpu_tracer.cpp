@@ -1,0 +1,118 @@
+#include "bench/gpu_tracer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+#include "gpu/vk_check.h"
+#include "render/renderer.h"
+
+namespace rs::bench {
+namespace {
+
+std::string mib(std::uint64_t bytes)
+{
+    char text[32];
+    std::snprintf(text, sizeof(text), "%.1f MiB", double(bytes) / (1024.0 * 1024.0));
+    return text;
+}
+
+void check_range(const VulkanContext& context, std::uint64_t bytes, const char* what)
+{
+    const std::uint64_t limit = context.info().max_storage_buffer_range;
+    if (bytes > limit)
+        throw DeviceLimitError(std::string(what) + " need " + mib(bytes) + ", over the device's maxStorageBufferRange of " +
+                               mib(limit) + " (" + context.info().name + ")");
+}
+
+template <class T>
+Buffer storage(const VulkanContext& context, std::span<const T> values, const char* what)
+{
+    check_range(context, values.size_bytes(), what);
+    return make_device_buffer(context, std::as_bytes(values), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+}
+
+gpu::FrameParams frame_for(const TracedScene& scene)
+{
+    gpu::FrameParams f{};
+    // traverse.glsl reads the triangle count from here: 0 means an empty scene.
+    f.image = glm::uvec4(0u, 0u, 0u, std::uint32_t(scene.triangles.size()));
+    return f;
+}
+
+} // namespace
+
+GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene)
+    : context_(context),
+      frame_(context, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+             Buffer::Memory::device),
+      nodes_(storage(context, std::span<const gpu::BvhNode>(scene.bvh.nodes), "the BVH nodes")),
+      triangles_(storage(context, std::span<const gpu::Triangle>(scene.triangles), "the triangles")),
+      unused_(context, 256, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, Buffer::Memory::device),
+      timer_(context)
+{
+    const gpu::FrameParams frame = frame_for(scene);
+    upload(context_, frame_, std::as_bytes(std::span(&frame, 1)));
+    scene_bytes_ = scene.bvh.nodes.size() * sizeof(gpu::BvhNode) + scene.triangles.size() * sizeof(gpu::Triangle);
+    std::vector<VkDescriptorType> bindings(gpu::RS_TRACE_BINDING_COUNT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
+    bindings[gpu::RS_BINDING_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    pipeline_ = std::make_unique<ComputePipeline>(context, "trace_rays", bindings, std::uint32_t(sizeof(gpu::DispatchParams)));
+    for (std::uint32_t b = 0; b < gpu::RS_BINDING_COUNT; ++b)
+        if (b != gpu::RS_BINDING_FRAME)
+            pipeline_->bind_buffer(b, unused_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_FRAME, frame_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_NODES, nodes_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_TRIANGLES, triangles_);
+    set_rays({});
+}
+
+void GpuTracer::set_rays(std::span<const gpu::TraceRay> rays)
+{
+    check_range(context_, rays.size_bytes(), "the rays");
+    check_range(context_, rays.size() * sizeof(gpu::TraceHit), "the hits");
+    // The previous batch's dispatches must be done before their buffers go.
+    vk_check(vkQueueWaitIdle(context_.queue()), "vkQueueWaitIdle");
+    rays_ = std::make_unique<Buffer>(make_device_buffer(context_, std::as_bytes(rays), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT));
+    hits_ = std::make_unique<Buffer>(context_, std::max<std::size_t>(rays.size(), 1) * sizeof(gpu::TraceHit),
+                                     VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                                     Buffer::Memory::device);
+    pipeline_->bind_buffer(gpu::RS_BINDING_TRACE_RAYS, *rays_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_TRACE_HITS, *hits_);
+    ray_count_ = rays.size();
+}
+
+double GpuTracer::trace(bool any_hit)
+{
+    double seconds = 0.0;
+    for (std::size_t first = 0; first < ray_count_; first += rays_per_submission) {
+        gpu::DispatchParams params{};
+        const std::uint32_t count = std::uint32_t(std::min<std::size_t>(rays_per_submission, ray_count_ - first));
+        params.tile = glm::uvec4(std::uint32_t(first), count, any_hit ? gpu::RS_TRACE_ANY : gpu::RS_TRACE_CLOSEST, 0u);
+        const auto start = std::chrono::steady_clock::now();
+        context_.submit_and_wait([&](VkCommandBuffer cmd) {
+            // Each pass overwrites the hits; the previous pass (and any readback) must be done with them.
+            VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+            barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT;
+            barrier.dstAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+            vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                                 VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &barrier, 0, nullptr, 0, nullptr);
+            timer_.record_start(cmd);
+            pipeline_->record_bind(cmd, &params);
+            vkCmdDispatch(cmd, (count + gpu::RS_TRACE_WORKGROUP_SIZE - 1) / gpu::RS_TRACE_WORKGROUP_SIZE, 1, 1);
+            timer_.record_stop(cmd);
+        });
+        seconds += timer_.available() ? timer_.seconds()
+                                      : std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+    return seconds;
+}
+
+std::vector<gpu::TraceHit> GpuTracer::hits() const
+{
+    std::vector<gpu::TraceHit> hits(ray_count_);
+    if (!hits.empty())
+        download(context_, *hits_, std::as_writable_bytes(std::span(hits)));
+    return hits;
+}
+
+} // namespace rs::bench

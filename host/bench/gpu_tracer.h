@@ -1,0 +1,52 @@
+// The trace-only GPU kernel (shaders/trace_rays.comp) over a scene's BVH and a ray batch uploaded once:
+// each pass traces the whole batch, timed with GPU timestamps, and the hits can be read back.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "bench/traced_scene.h"
+#include "gpu/buffer.h"
+#include "gpu/compute_pipeline.h"
+#include "gpu/vulkan_context.h"
+#include "shared/trace_layout.h"
+
+namespace rs::bench {
+
+class GpuTracer {
+public:
+    // Uploads the nodes and triangles. Throws DeviceLimitError (render/renderer.h) when a buffer exceeds the
+    // device's maxStorageBufferRange, GpuError otherwise.
+    GpuTracer(const VulkanContext& context, const TracedScene& scene);
+
+    // Replaces the ray batch (one upload; every trace() after it reuses it).
+    void set_rays(std::span<const gpu::TraceRay> rays);
+    // Traces the batch once and returns the GPU seconds (timestamps) the dispatches took; where the queue
+    // has no timestamps, the wall-clock seconds of the submissions.
+    double trace(bool any_hit);
+    std::vector<gpu::TraceHit> hits() const; // of the last trace()
+    std::size_t ray_count() const { return ray_count_; }
+
+    // Bytes the traversal reads on the device: nodes and triangles.
+    std::uint64_t scene_bytes() const { return scene_bytes_; }
+
+    // Rays in one submission, so that no submission runs long enough for a GPU watchdog.
+    static constexpr std::uint32_t rays_per_submission = 1u << 18;
+
+private:
+    const VulkanContext& context_;
+    Buffer frame_;
+    Buffer nodes_;
+    Buffer triangles_;
+    Buffer unused_; // bound to the integrators' bindings that the kernel does not read
+    std::unique_ptr<Buffer> rays_;
+    std::unique_ptr<Buffer> hits_;
+    std::unique_ptr<ComputePipeline> pipeline_;
+    GpuTimer timer_;
+    std::size_t ray_count_ = 0;
+    std::uint64_t scene_bytes_ = 0;
+};
+
+} // namespace rs::bench
