@@ -25,6 +25,9 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+# The viewer: GLFW for the window, Dear ImGui (Debian's build carries its GLFW and Vulkan backends).
+find_package(glfw3 3.3 REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 
 include(cmake/EmbedShaders.cmake)
 
@@ -40,9 +43,10 @@ raystack_library(rs_scene scene TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 raystack_library(rs_bvh bvh Threads::Threads)
 raystack_library(rs_image image tinyexr::tinyexr PkgConfig::STB)
 raystack_library(rs_gpu gpu Vulkan::Vulkan rs_shaders)
-raystack_library(rs_packed packed rs_scene rs_bvh)
+raystack_library(rs_packed packed rs_scene rs_bvh rs_image)
 raystack_library(rs_reference reference rs_packed)
 raystack_library(rs_render render rs_gpu rs_packed rs_image)
+raystack_library(rs_view view rs_render PkgConfig::IMGUI glfw)
 raystack_library(rs_bench bench rs_render nlohmann_json::nlohmann_json)
 # Embree is the benchmark's CPU peer and optional: without it `raystack bench` runs alone and says so.
 find_package(embree 3 QUIET)
@@ -56,7 +60,7 @@ raystack_embed_shaders(rs_shaders ${CMAKE_SOURCE_DIR}/shaders)
 
 file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/app/*.cpp)
 add_executable(raystack ${app_sources})
-target_link_libraries(raystack PRIVATE rs_render rs_reference rs_bench CLI11::CLI11)
+target_link_libraries(raystack PRIVATE rs_render rs_reference rs_bench rs_view CLI11::CLI11)
 
 if(RAYSTACK_BUILD_TESTS)
     enable_testing()

@@ -67,10 +67,16 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
 
         // Entering: from the ray's medium into the material. Leaving (a back face): from the material into
         // what encloses it. The normals of Surface already face the incoming ray, i.e. are flipped on a back face.
+        // A thin wall (glTF transmission without KHR_materials_volume) lets the ray through unbent and
+        // encloses no medium.
+        bool thin = (m.flags.x & RS_MATERIAL_THIN_WALLED) != 0u;
         uvec4 media = ray.media;
         uint media_count = ray.media_count;
         float eta1, eta2;
-        if (s.front_face) {
+        if (thin) {
+            eta1 = medium_ior(media, media_count);
+            eta2 = m.transmission.w;
+        } else if (s.front_face) {
             eta1 = medium_ior(media, media_count);
             eta2 = m.transmission.w;
             if (transmits)
@@ -92,7 +98,10 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
         vec3 n_refr = n;
         vec3 refracted = vec3(0.0);
         bool refracts = transmits && refract_direction(ray.direction, -n_refr, eta1, eta2, refracted);
-        if (refracts && dot(refracted, ng) >= 0.0) {
+        if (thin) {
+            refracts = transmits;
+            refracted = ray.direction;
+        } else if (refracts && dot(refracted, ng) >= 0.0) {
             n_refr = ng;
             refracts = refract_direction(ray.direction, -n_refr, eta1, eta2, refracted);
         }
@@ -102,7 +111,7 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
         if ((m.flags.x & RS_MATERIAL_FRESNEL) != 0u) {
             float f0 = m.specular_color.w >= 0.0 ? m.specular_color.w : fresnel_f0(eta1, eta2);
             // Schlick's cosine is the one on the optically thinner side, so F reaches 1 at the critical angle.
-            float cos_theta = refracts && eta1 > eta2 ? -dot(refracted, n_refr) : -dot(ray.direction, n);
+            float cos_theta = refracts && !thin && eta1 > eta2 ? -dot(refracted, n_refr) : -dot(ray.direction, n);
             float F = transmits && !refracts ? 1.0 : schlick_fresnel(f0, clamp(cos_theta, 0.0, 1.0));
             w_refl = F * k_refl;
             if (refracts)

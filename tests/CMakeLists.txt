@@ -21,6 +21,9 @@ function(raystack_test_binary name folder)
         PROPERTIES ENVIRONMENT "RAYSTACK_VALIDATE=1;XDG_RUNTIME_DIR=/tmp" TIMEOUT 600)
 endfunction()
 
-raystack_test_binary(rs_unit_tests unit rs_scene rs_bvh rs_image rs_reference)
-raystack_test_binary(rs_gpu_tests gpu rs_render rs_reference)
+raystack_test_binary(rs_unit_tests unit rs_scene rs_bvh rs_image rs_reference rs_bench)
+raystack_test_binary(rs_gpu_tests gpu rs_render rs_reference rs_bench)
 raystack_test_binary(rs_cli_tests cli rs_scene rs_image)
+# The viewer: headless tests of its parts, and window tests on an Xvfb server each test starts itself
+# (skipped where Xvfb is not installed).
+raystack_test_binary(rs_view_tests view rs_view nlohmann_json::nlohmann_json)

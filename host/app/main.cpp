@@ -8,7 +8,9 @@ int main(int argc, char** argv)
     CLI::App app{"raystack: a GPU ray tracer on Vulkan compute (ray casting, Whitted, path tracing)", "raystack"};
     app.require_subcommand(1);
     app.set_version_flag("--version", "raystack 0.1.0");
-    const rs::app::Command commands[] = {rs::app::add_render_command(app), rs::app::add_info_command(app), rs::app::add_bench_command(app)};
+    const rs::app::Command commands[] = {rs::app::add_render_command(app), rs::app::add_info_command(app),
+                                         rs::app::add_bench_command(app), rs::app::add_view_command(app),
+                                         rs::app::add_compare_command(app)};
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

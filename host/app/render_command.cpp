@@ -72,7 +72,10 @@ int run_render(const RenderOptions& o)
     }
     try {
         Scene scene = load_scene(o.scene, std::cerr);
-        complete_scene(scene, std::cerr);
+        // The path tracer samples emissive surfaces and the environment itself: a stand-in point light
+        // only where nothing else lights the scene.
+        complete_scene(scene, std::cerr,
+                       o.integrator == "path" ? LightSources::punctual_and_emitters : LightSources::punctual_only);
         PackedScene packed = pack_scene(scene);
         if (o.stats)
             print_stats(packed);

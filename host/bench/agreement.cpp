@@ -42,8 +42,8 @@ double edge_closeness(const gpu::TraceRay& ray, std::span<const glm::vec3> posit
 std::string Agreement::summary() const
 {
     char text[160];
-    std::snprintf(text, sizeof(text), "%.4f%% agree; %zu ties, %zu at edges, %zu other", 100.0 * agree_fraction(), ties,
-                  edges, other);
+    std::snprintf(text, sizeof(text), "%.4f%% agree, %.4f%% with ties (%zu rays): %zu ties, %zu at edges, %zu other",
+                  100.0 * agree_fraction(), 100.0 * consistent_fraction(), rays, ties, edges, other);
     return text;
 }
 

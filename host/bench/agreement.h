@@ -29,9 +29,12 @@ struct Agreement {
     std::size_t edges = 0;
     std::size_t other = 0;
     double agree_fraction() const { return rays ? double(agree) / double(rays) : 1.0; }
-    static constexpr double required = 0.9999; // of the rays must agree
-    bool acceptable() const { return agree_fraction() >= required; }
-    std::string summary() const; // "99.998% agree; 3 ties, 12 at edges, 0 other"
+    // Ties have the same distance, and both primitives are at it: each answer is right. So the check asks
+    // that agreeing rays and ties together make up this fraction, and reports the strict fraction too.
+    double consistent_fraction() const { return rays ? double(agree + ties) / double(rays) : 1.0; }
+    static constexpr double required = 0.9999;
+    bool acceptable() const { return consistent_fraction() >= required; }
+    std::string summary() const; // "99.9980% agree, 99.9990% with ties; 3 ties, 12 at edges, 0 other"
 };
 
 // positions: three per triangle in input order (the primitive ids of both results index them). Any-hit

@@ -128,6 +128,15 @@ std::string cpu_model()
     return "unknown CPU";
 }
 
+// The machine's load average over the last minute: other processes on the same cores skew every figure.
+std::string load_average()
+{
+    std::ifstream in("/proc/loadavg");
+    std::string one;
+    in >> one;
+    return one.empty() ? "unknown" : one;
+}
+
 std::string now_utc()
 {
     const std::time_t t = std::time(nullptr);
@@ -205,12 +214,14 @@ int Suite::run()
     report_.set_context("embree", embree_description());
     report_.set_context("date", now_utc());
     report_.set_context("command", options_.command);
+    report_.set_context("load_average_at_start", load_average());
     report_.set_context("suite", options_.size == SuiteSize::full ? "full" : options_.size == SuiteSize::quick ? "quick" : "smoke");
     out_ << "raystack bench (" << (options_.size == SuiteSize::full ? "full" : options_.size == SuiteSize::quick ? "quick" : "smoke")
          << "), " << now_utc() << "\n"
          << "  device: " << d.name << " (" << device_type_name(d.type) << "), " << d.driver_name << " " << d.driver_info
          << ", subgroup " << d.subgroup_size << ", timestamps " << (d.timestamps ? "yes" : "no (wall clock)") << "\n"
-         << "  host:   " << cpu_model() << ", " << threads << " threads\n"
+         << "  host:   " << cpu_model() << ", " << threads << " threads, load average " << load_average()
+         << " at the start\n"
          << "  peer:   " << embree_description()
          << (embree_available() ? "" : ": raystack runs alone, without ratios or the agreement check") << "\n"
          << "  figures: median [min..max] of repeats; '!' marks a spread over "
@@ -242,6 +253,8 @@ int Suite::run()
     if (context_->validating() && context_->validation_messages() > 0)
         failures_.push_back(std::to_string(context_->validation_messages()) + " Vulkan validation message(s)");
 
+    report_.set_context("load_average_at_end", load_average());
+    out_ << "\nload average at the end: " << load_average() << " (on " << threads_ << " hardware threads)\n";
     if (!options_.json.empty())
         report_.write_json(options_.json);
     if (!failures_.empty()) {

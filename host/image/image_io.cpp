@@ -15,6 +15,7 @@
 #define STB_IMAGE_STATIC
 #define STB_IMAGE_IMPLEMENTATION
 #define STBI_ONLY_PNG
+#define STBI_ONLY_HDR
 #include <stb_image.h>
 
 namespace rs {
@@ -129,7 +130,19 @@ Image read_image(const std::filesystem::path& path)
         stbi_image_free(data);
         return image;
     }
-    throw ImageError(path.string() + ": unsupported image format '" + ext + "' (use .png or .exr)");
+    if (ext == ".hdr") {
+        // Radiance RGBE (Ward, "Real Pixels", Graphics Gems II, 1991): linear values, as EXR.
+        int w = 0, h = 0, n = 0;
+        float* data = stbi_loadf(path.c_str(), &w, &h, &n, 3);
+        if (!data)
+            throw ImageError(path.string() + ": cannot read Radiance HDR: " + stbi_failure_reason());
+        Image image{std::uint32_t(w), std::uint32_t(h)};
+        for (std::size_t i = 0; i < image.pixels.size(); ++i)
+            image.pixels[i] = glm::vec3(data[3 * i], data[3 * i + 1], data[3 * i + 2]);
+        stbi_image_free(data);
+        return image;
+    }
+    throw ImageError(path.string() + ": unsupported image format '" + ext + "' (use .png, .exr or .hdr)");
 }
 
 } // namespace rs

@@ -22,7 +22,7 @@ ImageFormat image_format_for(const std::filesystem::path& path);
 // PNG: tone-mapped 8-bit sRGB. EXR: linear 32-bit float RGB.
 void write_image(const std::filesystem::path& path, const Image& image, const ToneMapping& mapping = {});
 
-// EXR as stored; PNG decoded from sRGB to linear. Throws ImageError.
+// EXR and Radiance .hdr as stored (linear); PNG decoded from sRGB to linear. Throws ImageError.
 Image read_image(const std::filesystem::path& path);
 
 } // namespace rs

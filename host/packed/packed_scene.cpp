@@ -141,6 +141,9 @@ PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options)
         packed.lights[i].kind.z = count;
     }
     packed.environment = glm::max(scene.environment.color, 0.0f);
+    packed.environment_rotation = scene.environment.rotation_y;
+    if (!scene.environment.map_path.empty())
+        packed.environment_map = load_environment_map(scene.environment.map_path);
     return packed;
 }
 
@@ -164,6 +167,16 @@ gpu::FrameParams make_frame_params(const Camera& camera, const PackedScene& pack
     f.environment = glm::vec4(packed.environment, 0.0f);
     f.tracing = glm::uvec4(tracing.max_depth, tracing.shadow_rays, tracing.glossy_rays, 0u);
     f.tracing_limits = glm::vec4(tracing.min_contribution, 0.0f, 0.0f, 0.0f);
+    f.environment.w = packed.environment_rotation;
+    f.path = glm::uvec4(path_max_segments, path_roulette_start, packed.environment_map.width,
+                        packed.environment_map.height);
+    // The emitters' total power as build_emitters weighs them: emitted luminance x area.
+    double power = 0.0;
+    for (const gpu::Emitter& e : packed.emitters) {
+        glm::vec3 le(packed.materials[packed.triangles[e.primitive].material].emission);
+        power += (0.2126 * le.r + 0.7152 * le.g + 0.0722 * le.b) * e.area;
+    }
+    f.path_lights = glm::vec4(power > 0.0 ? float(1.0 / power) : 0.0f, 0.0f, 0.0f, 0.0f);
     return f;
 }
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "bvh/bvh.h"
+#include "packed/environment_map.h"
 #include "packed/tracing_options.h"
 #include "scene/scene.h"
 #include "shared/layout.h"
@@ -23,6 +24,8 @@ struct PackedScene {
     std::vector<gpu::Emitter> emitters;         // emissive primitives, chosen in proportion to power
     Bounds bounds;
     glm::vec3 environment{0.0f};                // Scene::environment.color
+    float environment_rotation = 0.0f;          // Scene::environment.rotation_y, radians
+    EnvironmentMap environment_map;             // Scene::environment.map_path read and packed; empty for none
 };
 
 PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options = {});
@@ -33,6 +36,12 @@ gpu::Light to_gpu_light(const Light& light);
 // probability in proportion to its emitted power; grouped by material (layout.h, Emitter).
 std::vector<gpu::Emitter> build_emitters(const std::vector<gpu::Triangle>& triangles,
                                          const std::vector<gpu::Material>& materials);
+
+// The path tracer's path length convention (shaders/path.comp, docs/path-tracing.md): at most 16 segments
+// (the camera ray is one, so at most 15 scattering events), Russian roulette once a path has 5, as the
+// shared references were rendered (Mitsuba 3, max_depth 16, rr_depth 5).
+inline constexpr std::uint32_t path_max_segments = 16;
+inline constexpr std::uint32_t path_roulette_start = 5;
 
 // The camera and image constants of a render. The image's own aspect ratio (width / height) is used.
 gpu::FrameParams make_frame_params(const Camera& camera, const PackedScene& packed, std::uint32_t width,

@@ -10,6 +10,8 @@ const std::vector<IntegratorInfo>& integrators()
         {"raycast", "ray casting (Appel 1968): nearest hit, Phong shading, one shadow ray per light"},
         {"whitted", "Whitted ray tracing (1980): the ray tree of mirror reflection and refraction, Fresnel, soft "
                     "shadows from area lights, glossy reflection"},
+        {"path", "Monte Carlo path tracing: glTF PBR materials, next-event estimation with MIS, environment "
+                 "lighting, progressive"},
     };
     return list;
 }

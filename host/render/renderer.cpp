@@ -46,6 +46,7 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
       materials_(storage_buffer(context, scene.materials, "materials")),
       lights_(storage_buffer(context, scene.lights, "lights")),
       emitters_(storage_buffer(context, scene.emitters, "emitters")),
+      environment_(storage_buffer(context, scene.environment_map.table, "environment map and its sampling tables")),
       counters_(context, sizeof(gpu::RenderCounters),
                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                 Buffer::Memory::device),
@@ -63,6 +64,7 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
     pipeline_->bind_buffer(gpu::RS_BINDING_MATERIALS, materials_);
     pipeline_->bind_buffer(gpu::RS_BINDING_LIGHTS, lights_);
     pipeline_->bind_buffer(gpu::RS_BINDING_EMITTERS, emitters_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_ENVIRONMENT, environment_);
     allocate_accumulation(frame);
     pipeline_->bind_buffer(gpu::RS_BINDING_COUNTERS, counters_);
     upload(context_, counters_, zeros(sizeof(gpu::RenderCounters)));
@@ -205,6 +207,7 @@ RenderCounts Renderer::counts() const
     RenderCounts r;
     r.rays = (std::uint64_t(c.rays.y) << 32) | c.rays.x;
     r.nonfinite_samples = c.nonfinite.x;
+    r.dropped_rays = (std::uint64_t(c.dropped.y) << 32) | c.dropped.x;
     return r;
 }
 

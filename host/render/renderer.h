@@ -25,6 +25,7 @@ struct DeviceLimitError : std::runtime_error {
 struct RenderCounts {
     std::uint64_t rays = 0;
     std::uint32_t nonfinite_samples = 0;
+    std::uint64_t dropped_rays = 0; // whitted: ray-tree branches dropped from a full ray stack
 };
 
 class Renderer {
@@ -67,6 +68,7 @@ private:
     Buffer materials_;
     Buffer lights_;
     Buffer emitters_;
+    Buffer environment_;
     std::optional<Buffer> accumulation_; // reallocated by restart for a larger image
     Buffer counters_;
     std::unique_ptr<ComputePipeline> pipeline_;

@@ -22,9 +22,9 @@
 namespace rs {
 namespace {
 
-// Extensions this loader understands. KHR_materials_volume only marks a transmissive mesh as a closed solid
-// rather than an infinitely thin wall; a ray tracer gets that from the closed mesh itself, so accepting
-// it without reading it changes nothing.
+// Extensions this loader understands. Of KHR_materials_volume only thicknessFactor > 0 is read: it marks a
+// transmissive mesh as a closed solid that refracts rather than an infinitely thin wall (the path tracer's
+// BSDF, shaders/shared/bsdf.h); its attenuation is not read.
 constexpr std::array<std::string_view, 6> supported_extensions = {
     "KHR_lights_punctual",   "KHR_materials_emissive_strength", "KHR_materials_specular",
     "KHR_materials_ior",     "KHR_materials_transmission",      "KHR_materials_volume",
@@ -224,6 +224,9 @@ private:
             r.ior = static_cast<float>(number(*e, "ior", 1.5));
         if (const tinygltf::Value* e = extension(m.extensions, "KHR_materials_transmission"))
             r.transmission = static_cast<float>(number(*e, "transmissionFactor", 0.0));
+        // KHR_materials_volume: thicknessFactor 0 (its default) means thin-walled, anything more a volume.
+        if (const tinygltf::Value* e = extension(m.extensions, "KHR_materials_volume"))
+            r.volume = number(*e, "thicknessFactor", 0.0) > 0.0;
         r.double_sided = m.doubleSided;
         return r;
     }

@@ -41,12 +41,16 @@ gpu::Material to_gpu_material(const Material& m)
     g.specular_color = glm::vec4(glm::max(m.specular_color, 0.0f), -1.0f);
     g.transmission.w = ior;
     g.flags.x = m.double_sided ? gpu::RS_MATERIAL_DOUBLE_SIDED : 0u;
+    if (transmission > 0.0f && !m.volume)
+        g.flags.x |= gpu::RS_MATERIAL_THIN_WALLED;
 
-    const float lobe = phong_exponent(m.roughness) >= max_phong_exponent ? 0.0f : phong_exponent(m.roughness);
+    const float q = phong_exponent(m.roughness);
+    const float lobe = q >= max_phong_exponent ? 0.0f : q;
+    const float reflects = q >= min_glossy_exponent ? 1.0f : 0.0f;
     if (metallic > 0.0f) {
-        g.reflection = glm::vec4(ks, lobe);
+        g.reflection = glm::vec4(reflects * ks, lobe);
     } else {
-        g.reflection = glm::vec4(specular * glm::max(m.specular_color, 0.0f), lobe);
+        g.reflection = glm::vec4(reflects * specular * glm::max(m.specular_color, 0.0f), lobe);
         g.transmission = glm::vec4(transmission * base, ior);
         g.flags.x |= gpu::RS_MATERIAL_FRESNEL;
     }
@@ -80,6 +84,7 @@ void pbr_from_classic(const ClassicMaterial& c, Material& m)
     m.transmission = 0.0f;
     if (max_of(c.k_trans) > 0.0f) {
         m.transmission = 1.0f;
+        m.volume = true; // whitted refracts through it: a solid, not a thin wall
         m.base_color = glm::clamp(c.k_trans, 0.0f, 1.0f);
         m.specular = 1.0f;
     } else if (max_of(c.k_refl) > 0.0f && max_of(c.kd) <= 0.0f) {

@@ -50,10 +50,14 @@
 //   F(theta) k_refl and transmitted weight (1 - F(theta)) k_trans, with Schlick's F and F0 from the ior:
 //   k_refl = specular x specular_color (the tint of its specular layer, 0 without one) and
 //   k_trans = transmission x base_color (KHR_materials_transmission; the glass is solid, with the ior
-//   inside: whitted ignores KHR_materials_volume's thin-walled case).
+//   inside: whitted ignores KHR_materials_volume's thin-walled case). The path tracer does not: a
+//   transmissive material without a volume (Material::volume) gets RS_MATERIAL_THIN_WALLED, and its
+//   transmission passes without bending (shaders/shared/bsdf.h).
 //   The reflection is a Phong lobe of exponent phong_exponent(roughness) around the mirror direction,
 //   the same lobe as the highlight, so its integral is k_refl; at the exponent's upper clamp
-//   (roughness below about 0.12) it is a perfect mirror (lobe exponent 0).
+//   (roughness below about 0.12) it is a perfect mirror (lobe exponent 0). Below min_glossy_exponent
+//   (roughness above about 0.75) the lobe is so wide that its reflection is a uniform blur, which the
+//   highlight and kd already stand for: k_refl is 0 there, and such surfaces cost no reflection rays.
 //
 // Native materials (ClassicMaterial) give ka, kd, ks, q, k_refl, k_trans, the lobe, the mode and F0
 // directly; they go to the record unchanged. pbr_from_classic() gives such a material the PBR parameters
@@ -71,6 +75,7 @@ namespace rs {
 inline constexpr float ambient_fraction = 0.05f;
 inline constexpr float min_phong_exponent = 1.0f;
 inline constexpr float max_phong_exponent = 10000.0f;
+inline constexpr float min_glossy_exponent = 4.0f;
 
 // Phong exponent equivalent to glTF roughness r: 2 / alpha^2 - 2 with alpha = r^2, clamped.
 float phong_exponent(float roughness);

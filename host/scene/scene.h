@@ -48,6 +48,8 @@ struct Material {
     glm::vec3 specular_color{1.0f}; // KHR_materials_specular specularColorFactor
     float ior = 1.5f;               // KHR_materials_ior
     float transmission = 0.0f;      // KHR_materials_transmission
+    bool volume = false;            // KHR_materials_volume with thicknessFactor > 0: the mesh is a closed solid
+                                    // whose transmission refracts; otherwise a thin wall that does not bend light
     glm::vec3 emission{0.0f};       // emitted radiance: emissiveFactor x KHR_materials_emissive_strength
     bool double_sided = false;
     std::optional<ClassicMaterial> classic; // native scene files; glTF materials leave it empty

@@ -4,6 +4,7 @@
 #include <cctype>
 
 #include "scene/gltf_loader.h"
+#include "scene/json_scene_loader.h"
 #include "scene/scene_error.h"
 
 namespace rs {
@@ -19,7 +20,9 @@ Scene load_scene(const std::filesystem::path& path, std::ostream& warnings)
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     if (ext == ".gltf" || ext == ".glb")
         return load_gltf(path, warnings);
-    throw SceneError(path.string() + ": unsupported scene format '" + ext + "' (raystack reads .gltf and .glb)");
+    if (ext == ".json")
+        return load_json_scene(path, warnings);
+    throw SceneError(path.string() + ": unsupported scene format '" + ext + "' (raystack reads .gltf, .glb and .json)");
 }
 
 } // namespace rs

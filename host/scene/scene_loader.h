@@ -8,7 +8,7 @@
 
 namespace rs {
 
-// .gltf and .glb: glTF 2.0. Throws SceneError naming the file and the problem; warnings go to `warnings`.
+// .gltf and .glb: glTF 2.0; .json: the native format (json_scene_loader.h). Throws SceneError naming the file and the problem; warnings go to `warnings`.
 Scene load_scene(const std::filesystem::path& path, std::ostream& warnings);
 
 } // namespace rs

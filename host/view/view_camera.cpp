@@ -11,12 +11,6 @@ namespace {
 constexpr glm::vec3 world_up{0.0f, 1.0f, 0.0f};
 constexpr float pole_margin = 0.0174533f; // 1 degree, radians
 
-glm::vec3 rotate(glm::vec3 v, glm::vec3 axis, float angle) // Rodrigues' rotation formula, axis unit
-{
-    float c = std::cos(angle), s = std::sin(angle);
-    return v * c + glm::cross(axis, v) * s + axis * glm::dot(axis, v) * (1.0f - c);
-}
-
 // `direction` turned by yaw about +Y and pitch about its right axis, the pitch clamped off the poles.
 glm::vec3 turn(glm::vec3 direction, float yaw, float pitch)
 {

@@ -13,6 +13,7 @@ layout(std430, set = 0, binding = RS_BINDING_LIGHTS) readonly buffer LightBlock 
 layout(std430, set = 0, binding = RS_BINDING_ACCUMULATION) buffer AccumulationBlock { vec4 accumulation[]; };
 layout(std430, set = 0, binding = RS_BINDING_COUNTERS) buffer CounterBlock { RenderCounters counters; };
 layout(std430, set = 0, binding = RS_BINDING_EMITTERS) readonly buffer EmitterBlock { Emitter emitters[]; };
+layout(std430, set = 0, binding = RS_BINDING_ENVIRONMENT) readonly buffer EnvironmentBlock { vec4 environment_map[]; };
 layout(push_constant) uniform DispatchBlock { DispatchParams dispatch; };
 
 #endif

@@ -5,12 +5,33 @@
 #define RAYSTACK_LIB_CAMERA_GLSL
 
 #include "lib/bindings.glsl"
+#include "shared/random.h"
+#include "shared/sampling.h"
 
 // Unit direction through image position `pixel` (continuous, in pixels).
 vec3 camera_direction(vec2 pixel)
 {
     vec2 ndc = vec2(2.0 * pixel.x / float(frame.image.x) - 1.0, 1.0 - 2.0 * pixel.y / float(frame.image.y));
     return normalize(frame.camera_forward.xyz + ndc.x * frame.camera_right.xyz + ndc.y * frame.camera_up.xyz);
+}
+
+// The primary ray through image position `pixel`: the pinhole's, or with a thin lens (FrameParams::lens.x,
+// the aperture radius, > 0) from a point uniform on the lens disk towards where the pinhole ray meets the
+// plane in focus, FrameParams::lens.y in front of the lens along the view direction (pbrt-v4 section
+// 5.2.3). The pinhole draws no random numbers, so its images do not change with the lens code.
+void camera_ray(vec2 pixel, inout uint rng, out vec3 origin, out vec3 direction)
+{
+    origin = frame.camera_origin.xyz;
+    direction = camera_direction(pixel);
+    float aperture = frame.lens.x;
+    if (!(aperture > 0.0))
+        return;
+    float u0 = rng_next(rng);
+    float u1 = rng_next(rng);
+    vec2 lens = aperture * sample_concentric_disk(vec2(u0, u1));
+    vec3 focus = origin + direction * (frame.lens.y / dot(direction, frame.camera_forward.xyz));
+    origin += lens.x * normalize(frame.camera_right.xyz) + lens.y * normalize(frame.camera_up.xyz);
+    direction = normalize(focus - origin);
 }
 
 #endif

@@ -4,6 +4,7 @@
 #define RAYSTACK_LIB_EMITTERS_GLSL
 
 #include "lib/bindings.glsl"
+#include "shared/sampling.h"
 
 struct EmitterSample {
     vec3 position;
@@ -37,31 +38,15 @@ vec3 sample_triangle_barycentric(vec2 u)
     return vec3(1.0 - s, s * (1.0 - u.y), s * u.y);
 }
 
-// Uniform point of the unit disk from two uniform numbers: Shirley and Chiu's concentric map ("A Low
-// Distortion Map Between Disk and Square", JGT 2(3), 1997), which keeps strata of the square compact.
-vec2 sample_disk_concentric(vec2 u)
-{
-    vec2 a = 2.0 * u - 1.0;
-    if (a.x == 0.0 && a.y == 0.0)
-        return vec2(0.0);
-    const float quarter_pi = 0.78539816;
-    float r = abs(a.x) > abs(a.y) ? a.x : a.y;
-    float phi = abs(a.x) > abs(a.y) ? quarter_pi * (a.y / a.x) : 2.0 * quarter_pi - quarter_pi * (a.x / a.y);
-    return r * vec2(cos(phi), sin(phi));
-}
-
 // A point uniform by area on a primitive of any kind (shared/layout.h), and its front-face unit normal.
 void sample_primitive_point(Triangle prim, vec2 u, out vec3 position, out vec3 normal)
 {
     uint kind = prim.flags & RS_PRIMITIVE_KIND_MASK;
     if (kind == RS_PRIMITIVE_SPHERE) {
-        float z = 1.0 - 2.0 * u.x; // Archimedes: uniform in z is uniform by area
-        float r = sqrt(max(0.0, 1.0 - z * z));
-        float phi = 6.28318531 * u.y;
-        normal = vec3(r * cos(phi), r * sin(phi), z);
+        normal = sample_uniform_sphere(u);
         position = prim.v0 + prim.v1.x * normal;
     } else if (kind == RS_PRIMITIVE_PLANE || kind == RS_PRIMITIVE_DISK) {
-        vec2 ab = kind == RS_PRIMITIVE_PLANE ? 2.0 * u - 1.0 : sample_disk_concentric(u);
+        vec2 ab = kind == RS_PRIMITIVE_PLANE ? 2.0 * u - 1.0 : sample_concentric_disk(u);
         position = prim.v0 + ab.x * prim.v1 + ab.y * prim.v2;
         normal = normalize(cross(prim.v1, prim.v2));
     } else {
@@ -90,6 +75,15 @@ EmitterSample sample_emitter_point(uint k, vec2 u)
 EmitterSample sample_emitter(vec3 u)
 {
     return sample_emitter_point(find_emitter(u.x), u.yz);
+}
+
+// The density per unit area with which sample_emitter draws a point of an emitter of radiance `emission`:
+// pmf / area = (luminance x area / total) / area, the same for every point of every emitter of that
+// radiance, so a ray that hits an emitter needs no table lookup for its MIS weight (path tracer). An
+// emitter kind sampled otherwise than uniformly by area needs its own density here.
+float emitter_pdf_area(vec3 emission)
+{
+    return dot(emission, vec3(0.2126, 0.7152, 0.0722)) * frame.path_lights.x;
 }
 
 #endif

@@ -30,8 +30,10 @@ void main()
             jitter.x = rng_next(rng);
             jitter.y = rng_next(rng);
         }
-        vec3 direction = camera_direction(vec2(pixel) + jitter);
-        vec3 L = radiance(frame.camera_origin.xyz, direction, rng, rays);
+        vec3 origin;
+        vec3 direction;
+        camera_ray(vec2(pixel) + jitter, rng, origin, direction);
+        vec3 L = radiance(origin, direction, rng, rays);
         if (is_finite(L))
             sum += vec4(L, 1.0);
         else

@@ -1,0 +1,87 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// Unidirectional Monte Carlo path tracing (Kajiya 1986) with next-event estimation and multiple importance
+// sampling (Veach 1997): each sample follows one path from the camera, iteratively, carrying its throughput
+// (the product of BSDF weights f |cos| / pdf). At every vertex the emitters, the environment and the
+// punctual lights are sampled (lib/next_event.glsl), then the BSDF (shared/bsdf.h) chooses the next
+// direction; emitters and the environment that a BSDF-sampled ray reaches count with the complementary
+// power-heuristic weight, fully after a delta lobe or a camera ray.
+//
+// Path length (docs/path-tracing.md): counted in segments, the camera ray being the first, as in Mitsuba 3's
+// max_depth and the shared references: at most FrameParams::path.x segments (16: camera, at most 15
+// scattering events, emitter). A directly seen emitter is a path of length 1, direct lighting of the first
+// hit one of length 2. Russian roulette decides whether a path continues once it has path.y segments
+// (5), with survival probability min(max channel of throughput x eta^2, 0.95), eta^2 undoing the radiance
+// scaling of refraction (pbrt-v4's etaScale), so that it is unbiased.
+
+#include "lib/next_event.glsl"
+#include "lib/surface.glsl"
+#include "shared/bsdf.h"
+#include "shared/random.h"
+#include "shared/sampling.h"
+
+vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
+{
+    vec3 L = vec3(0.0);
+    vec3 throughput = vec3(1.0);
+    float eta_scale = 1.0;
+    // The density of the BSDF sample that chose `direction`, for the MIS weight of what it reaches; none
+    // (full weight) for the camera ray and after a delta lobe.
+    bool full_weight = true;
+    float bsdf_pdf_previous = 0.0;
+    for (uint segments = 1u;; ++segments) {
+        ++rays;
+        Hit hit;
+        if (!trace_closest(origin, direction, 0.0, 1.0 / 0.0, hit)) {
+            if (environment_emits()) {
+                float w = full_weight ? 1.0 : mis_weight_environment_hit(bsdf_pdf_previous, direction);
+                L += throughput * environment_radiance(direction) * w;
+            }
+            break;
+        }
+        Surface s = surface_at(hit, direction);
+        Material m = materials[s.material];
+        // Emission leaves the front face only, unless the material is double-sided (glTF 2.0, 3.9.5).
+        if ((s.front_face || (m.flags.x & RS_MATERIAL_DOUBLE_SIDED) != 0u) && any(greaterThan(m.emission.rgb, vec3(0.0)))) {
+            float w = full_weight ? 1.0
+                                  : mis_weight_emitter_hit(bsdf_pdf_previous, m.emission.rgb, hit.t,
+                                                           abs(dot(s.geometric_normal, direction)));
+            L += throughput * m.emission.rgb * w;
+        }
+        if (segments >= frame.path.x)
+            break;
+
+        Bsdf b = make_bsdf(m, s.front_face);
+        ScatterPoint p;
+        p.position = s.position;
+        p.geometric_normal = s.geometric_normal;
+        p.frame = make_frame(s.shading_normal);
+        p.wo = to_local(p.frame, -direction);
+        if (bsdf_has_non_delta(b)) {
+            L += throughput * (next_event_emitters(p, b, rng, rays) + next_event_environment(p, b, rng, rays) +
+                               next_event_punctual(p, b, rays));
+        }
+
+        BsdfSample bs;
+        vec3 u = vec3(rng_next(rng), rng_next(rng), rng_next(rng));
+        if (!bsdf_sample(b, p.wo, u, bs))
+            break;
+        throughput *= bs.weight;
+        eta_scale *= bs.eta * bs.eta;
+        float survival = min(max(throughput.x, max(throughput.y, throughput.z)) * eta_scale, 0.95);
+        if (!(survival > 0.0))
+            break;
+        if (segments >= frame.path.y) {
+            if (rng_next(rng) >= survival)
+                break;
+            throughput /= survival;
+        }
+        direction = normalize(to_world(p.frame, bs.wi));
+        origin = scatter_origin(p, direction);
+        full_weight = bs.delta;
+        bsdf_pdf_previous = bs.pdf;
+    }
+    return L;
+}
+
+#include "lib/integrator_main.glsl"

@@ -1,0 +1,162 @@
+// `raystack bench` as a user runs it: the suite in its smallest configuration (--smoke, hidden), and the
+// external batch mode on files written here byte by byte, with analytic answers.
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "support/test_support.h"
+
+namespace rs {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_raystack;
+
+template <class T>
+void put(std::string& s, T v)
+{
+    s.append(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+
+std::string read_file(const fs::path& p)
+{
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+int line_count(const std::string& s)
+{
+    int n = 0;
+    for (char c : s)
+        n += c == '\n';
+    return n;
+}
+
+// The square [-1, 1]^2 at z = -2 (two triangles over four shared vertices) and a 10 x 10 grid of rays
+// straight down from z = 1 over [-1.5, 1.5]^2: 36 of them hit at t = 3.
+void write_quad_batch(const fs::path& mesh, const fs::path& rays, float tfar)
+{
+    std::string m = "MSH1";
+    put<std::uint32_t>(m, 4);
+    put<std::uint32_t>(m, 2);
+    for (float f : {-1.f, -1.f, -2.f, 1.f, -1.f, -2.f, 1.f, 1.f, -2.f, -1.f, 1.f, -2.f})
+        put(m, f);
+    for (std::uint32_t i : {0u, 1u, 2u, 0u, 2u, 3u})
+        put(m, i);
+    std::ofstream(mesh, std::ios::binary) << m;
+    std::string r = "RAY1";
+    put<std::uint32_t>(r, 100);
+    for (int i = 0; i < 100; ++i) {
+        const float x = -1.5f + 3.0f * (float(i % 10) + 0.5f) / 10.0f;
+        const float y = -1.5f + 3.0f * (float(i / 10) + 0.5f) / 10.0f;
+        for (float f : {x, y, 1.0f, 0.0f, 0.0f, -1.0f, 0.0f, tfar})
+            put(r, f);
+    }
+    std::ofstream(rays, std::ios::binary) << r;
+}
+
+TEST(BenchCli, ExternalBatchPrintsHitsAndDistancesAndWritesThem)
+{
+    const fs::path dir = test::scratch_dir();
+    write_quad_batch(dir / "quad.msh", dir / "down.ray", std::numeric_limits<float>::infinity());
+    auto r = run_raystack({"bench", "--mesh", (dir / "quad.msh").string(), "--rays", (dir / "down.ray").string(), "--out",
+                           (dir / "hits.hit").string(), "--repeats", "2", "--validate"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("Mrays/s"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("hits: 36\n"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("sum of hit distances: 108\n"), std::string::npos) << r.out; // 36 x 3
+    const std::string hits = read_file(dir / "hits.hit");
+    ASSERT_EQ(hits.size(), 8u + 100 * 8);
+    EXPECT_EQ(hits.substr(0, 4), "HIT1");
+    int hit_rays = 0;
+    for (int i = 0; i < 100; ++i) {
+        float t;
+        std::uint32_t primitive;
+        std::memcpy(&t, hits.data() + 8 + 8 * i, 4);
+        std::memcpy(&primitive, hits.data() + 12 + 8 * i, 4);
+        const float x = -1.5f + 3.0f * (float(i % 10) + 0.5f) / 10.0f;
+        const float y = -1.5f + 3.0f * (float(i / 10) + 0.5f) / 10.0f;
+        if (std::abs(x) < 1.0f && std::abs(y) < 1.0f) {
+            ++hit_rays;
+            EXPECT_EQ(t, 3.0f) << "ray " << i;
+            EXPECT_EQ(primitive, y < x ? 0u : 1u) << "ray " << i;
+        } else {
+            EXPECT_EQ(primitive, 0xffffffffu) << "ray " << i;
+        }
+    }
+    EXPECT_EQ(hit_rays, 36);
+
+    // Any-hit with tfar short of the quad: nothing blocks.
+    write_quad_batch(dir / "quad.msh", dir / "short.ray", 2.5f);
+    auto any = run_raystack({"bench", "--mesh", (dir / "quad.msh").string(), "--rays", (dir / "short.ray").string(),
+                             "--any-hit", "--repeats", "1"});
+    ASSERT_EQ(any.exit_code, 0) << any.err;
+    EXPECT_NE(any.out.find("hits: 0\n"), std::string::npos) << any.out;
+}
+
+TEST(BenchCli, BadBatchFilesGiveOneErrorLine)
+{
+    const fs::path dir = test::scratch_dir();
+    write_quad_batch(dir / "quad.msh", dir / "down.ray", 1.0f);
+    { std::ofstream(dir / "bad.ray", std::ios::binary) << "RAY1\x05"; }
+    auto r = run_raystack({"bench", "--mesh", (dir / "quad.msh").string(), "--rays", (dir / "bad.ray").string()});
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(line_count(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("raystack: error: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("bad.ray: truncated"), std::string::npos) << r.err;
+
+    auto missing = run_raystack({"bench", "--mesh", (dir / "nope.msh").string(), "--rays", (dir / "down.ray").string(),
+                                 "--out", (dir / "h.hit").string()});
+    EXPECT_EQ(missing.exit_code, 1);
+    EXPECT_EQ(line_count(missing.err), 1) << missing.err;
+    EXPECT_NE(missing.err.find("nope.msh: no such file"), std::string::npos) << missing.err;
+    EXPECT_FALSE(fs::exists(dir / "h.hit"));
+
+    auto usage = run_raystack({"bench", "--mesh", (dir / "quad.msh").string()});
+    EXPECT_EQ(usage.exit_code, 2) << usage.err;
+    EXPECT_EQ(line_count(usage.err), 1) << usage.err;
+}
+
+TEST(BenchCli, SmokeSuiteWritesOneRecordPerMeasurement)
+{
+    const fs::path dir = test::scratch_dir();
+    auto r = run_raystack({"bench", "--smoke", "--json", (dir / "bench.json").string(), "--validate"});
+    ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+    EXPECT_EQ(r.err.find("validation"), std::string::npos) << r.err;
+    for (const char* text : {"sphere-2k", "city-2k", "cornell-box", "primary", "incoherent", "diffuse", "shadow", "summary",
+                             "slab test", "path tracer samples/s"})
+        EXPECT_NE(r.out.find(text), std::string::npos) << text << " missing from\n" << r.out;
+    const nlohmann::json doc = nlohmann::json::parse(read_file(dir / "bench.json"));
+    EXPECT_FALSE(doc["context"]["device"].get<std::string>().empty());
+    int builds = 0, traces = 0, agreements = 0;
+    for (const nlohmann::json& rec : doc["records"]) {
+        const std::string kind = rec["kind"];
+        if (kind == "build" || (kind == "trace" && rec["status"] == "ok")) {
+            EXPECT_LE(rec["min"].get<double>(), rec["median"].get<double>()) << rec.dump();
+            EXPECT_LE(rec["median"].get<double>(), rec["max"].get<double>()) << rec.dump();
+            EXPECT_GT(rec["median"].get<double>(), 0.0) << rec.dump();
+        }
+        builds += kind == "build";
+        traces += kind == "trace";
+        if (kind == "agreement") {
+            ++agreements;
+            // The bench exits non-zero when a check fails; here the figures themselves are checked.
+            EXPECT_GE(rec["agree_fraction"].get<double>() + double(rec["ties"].get<int>()) / rec["ray_count"].get<double>(),
+                      0.9999)
+                << rec.dump();
+        }
+    }
+    // Three scenes; per scene 2 raystack builds (+2 Embree), 4 ray sets x (gpu, cpu [, 4 Embree]).
+    EXPECT_GE(builds, 6);
+    EXPECT_GE(traces, 3 * 4 * 2);
+    EXPECT_GE(agreements, 3 * 4);
+}
+
+} // namespace
+} // namespace rs
