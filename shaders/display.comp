@@ -4,7 +4,8 @@
 // divides by its own sample count (tiles of a pass split across frames differ by one pass), encodes it for
 // the display and packs it into 8 bits per channel for a copy into the swapchain image.
 
-#include "lib/tone_curves.glsl"
+#include "shared/display.h"
+#include "shared/tone_curves.h"
 
 layout(local_size_x = RS_DISPLAY_WORKGROUP_SIZE, local_size_y = RS_DISPLAY_WORKGROUP_SIZE) in;
 

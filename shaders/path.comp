@@ -20,6 +20,20 @@
 #include "shared/random.h"
 #include "shared/sampling.h"
 
+// The native format's procedural checkerboard (layout.h Material::checker): in odd cubic cells of side
+// checker.w the base colour is checker.rgb; the point is taken a hair inside the surface, as whitted does
+// (lib/classic_shading.glsl), so that a face on a cell boundary gets one colour.
+void apply_checker(inout Material m, Surface s)
+{
+    float cell = m.checker.w;
+    if (!(cell > 0.0))
+        return;
+    vec3 front = s.front_face ? s.geometric_normal : -s.geometric_normal;
+    vec3 index = floor((s.position - front * (1e-4 * cell)) / cell);
+    if (((int(index.x) + int(index.y) + int(index.z)) & 1) != 0)
+        m.base_color.rgb = m.checker.rgb;
+}
+
 vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
 {
     vec3 L = vec3(0.0);
@@ -51,7 +65,10 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
         if (segments >= frame.path.x)
             break;
 
+        apply_checker(m, s);
         Bsdf b = make_bsdf(m, s.front_face);
+        if (bsdf_is_black(b))
+            break;
         ScatterPoint p;
         p.position = s.position;
         p.geometric_normal = s.geometric_normal;

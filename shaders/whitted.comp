@@ -31,9 +31,8 @@ void count_dropped(uint n)
 
 vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
 {
-    RayStack stack;
-    stack.size = 0u;
-    stack.dropped = 0u;
+    stack_size = 0u;
+    stack_dropped = 0u;
     PendingRay camera_ray;
     camera_ray.origin = origin;
     camera_ray.depth = 0u;
@@ -41,13 +40,13 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
     camera_ray.media_count = 0u;
     camera_ray.weight = vec3(1.0);
     camera_ray.media = uvec4(0u);
-    push_ray(stack, camera_ray);
+    push_ray(camera_ray);
 
     const uint max_depth = frame.tracing.x;
     const float min_contribution = frame.tracing_limits.x;
     vec3 L = vec3(0.0);
-    while (stack.size > 0u) {
-        PendingRay ray = stack.rays[--stack.size];
+    while (stack_size > 0u) {
+        PendingRay ray = pop_ray();
         ++rays;
         Hit hit;
         if (!trace_closest(ray.origin, ray.direction, 0.0, 1.0 / 0.0, hit)) {
@@ -131,7 +130,7 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
             child.weight = ray.weight * w_trans;
             child.media = media;
             child.media_count = media_count;
-            push_ray(stack, child);
+            push_ray(child);
         }
         if (any(greaterThan(w_refl, vec3(0.0))) && weight_luminance(ray.weight * w_refl) >= min_contribution) {
             child.origin = offset_ray_origin(s.position, ng);
@@ -141,7 +140,7 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
             if (lobe <= 0.0) {
                 child.direction = mirror;
                 child.weight = ray.weight * w_refl;
-                push_ray(stack, child);
+                push_ray(child);
             } else {
                 // N rays at a camera ray's hit, one deeper down, so the tree does not grow as N^depth.
                 uint count = ray.depth == 0u ? max(frame.tracing.z, 1u) : 1u;
@@ -152,13 +151,13 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
                     if (dot(d, ng) <= 0.0)
                         continue; // below the surface: this share of the lobe is lost
                     child.direction = d;
-                    push_ray(stack, child);
+                    push_ray(child);
                 }
             }
         }
     }
-    if (stack.dropped > 0u)
-        count_dropped(stack.dropped);
+    if (stack_dropped > 0u)
+        count_dropped(stack_dropped);
     return L;
 }
 

@@ -1,10 +1,13 @@
 // raystack render: a headless, offscreen render of a scene file to PNG or EXR.
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <unistd.h>
 
 #include "app/commands.h"
+#include "app/progress_bar.h"
+#include "app/scene_options.h"
 #include "gpu/vk_check.h"
 #include "image/image_io.h"
 #include "packed/packed_scene.h"
@@ -31,7 +34,39 @@ struct RenderOptions {
     bool stats = false;
     float exposure = 0.0f;
     std::string tonemap = "none";
+    TracingOptions tracing;
+    std::optional<double> time_limit; // seconds; the render stops at --spp or --time, whichever comes first
+    SceneOptions scene_options;       // environment and thin lens
+    std::function<bool(const char*)> given; // whether the command line set an option (else the scene file may)
 };
+
+// The scene file's render settings where the command line left an option out.
+void apply_scene_settings(RenderOptions& o, const Scene& scene)
+{
+    const RenderSettings& r = scene.render;
+    auto take = [&](const char* option, auto& field, const auto& setting) {
+        if (setting && !o.given(option))
+            field = *setting;
+    };
+    take("--width", o.width, r.width);
+    take("--height", o.height, r.height);
+    take("--spp", o.spp, r.spp);
+    take("--seed", o.seed, r.seed);
+    take("--max-depth", o.tracing.max_depth, r.max_depth);
+    take("--min-contribution", o.tracing.min_contribution, r.min_contribution);
+    take("--shadow-rays", o.tracing.shadow_rays, r.shadow_rays);
+    take("--glossy-rays", o.tracing.glossy_rays, r.glossy_rays);
+    if (r.integrator && !o.given("--integrator")) {
+        if (!is_integrator(*r.integrator)) {
+            std::string names;
+            for (const IntegratorInfo& i : integrators())
+                names += (names.empty() ? "" : ", ") + i.name;
+            throw SceneError(o.scene + ": render.integrator: unknown integrator '" + *r.integrator + "' (expected " +
+                             names + ")");
+        }
+        o.integrator = *r.integrator;
+    }
+}
 
 // The image size: what the options say, the missing side from the camera's aspect ratio, else square.
 std::pair<std::uint32_t, std::uint32_t> image_size(const RenderOptions& o, const Camera& camera)
@@ -60,7 +95,7 @@ void print_stats(const PackedScene& packed)
                      packed.shading.size() * sizeof(gpu::TriangleShading));
 }
 
-int run_render(const RenderOptions& o)
+int run_render(RenderOptions o)
 {
     auto start = std::chrono::steady_clock::now();
     ToneMapping mapping{o.exposure, *parse_tone_curve(o.tonemap)};
@@ -72,25 +107,24 @@ int run_render(const RenderOptions& o)
     }
     try {
         Scene scene = load_scene(o.scene, std::cerr);
+        apply_scene_settings(o, scene);
+        apply_scene_options(o.scene_options, scene);
         // The path tracer samples emissive surfaces and the environment itself: a stand-in point light
         // only where nothing else lights the scene.
         complete_scene(scene, std::cerr,
                        o.integrator == "path" ? LightSources::punctual_and_emitters : LightSources::punctual_only);
+        apply_camera_options(o.scene_options, *scene.camera);
         PackedScene packed = pack_scene(scene);
         if (o.stats)
             print_stats(packed);
         auto [width, height] = image_size(o, *scene.camera);
-        gpu::FrameParams frame = make_frame_params(*scene.camera, packed, width, height, o.seed, o.spp > 1);
+        gpu::FrameParams frame = make_frame_params(*scene.camera, packed, width, height, o.seed, o.spp > 1, o.tracing);
 
         VulkanContext context({o.validate, o.device});
         Renderer renderer(context, packed, o.integrator, frame);
-        bool tty = isatty(STDERR_FILENO);
-        renderer.add_samples(o.spp, [&](std::uint32_t done) {
-            if (tty)
-                std::fprintf(stderr, "\rraystack: %u/%u spp", done, o.spp);
-        });
-        if (tty)
-            std::fprintf(stderr, "\r");
+        ProgressiveResult progress = render_progressively(renderer, o.spp, o.time_limit, start, isatty(STDERR_FILENO));
+        if (progress.stopped_by_time)
+            std::fprintf(stderr, "raystack: --time %g s reached after %u of %u spp\n", *o.time_limit, progress.spp, o.spp);
         Image image = renderer.mean();
         RenderCounts counts = renderer.counts();
         double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -102,8 +136,12 @@ int run_render(const RenderOptions& o)
         write_image(o.output, image, mapping);
         double gpu = renderer.gpu_seconds();
         std::fprintf(stderr, "raystack: %ux%u, %u spp, %s on %s: %.2f s total, %.2f s on the GPU, %.2f Mrays/s\n", width,
-                     height, o.spp, o.integrator.c_str(), context.info().name.c_str(), seconds, gpu,
+                     height, progress.spp, o.integrator.c_str(), context.info().name.c_str(), seconds, gpu,
                      gpu > 0 ? double(counts.rays) / gpu * 1e-6 : 0.0);
+        if (o.integrator == "whitted")
+            std::fprintf(stderr, "raystack: ray tree: max depth %u, min contribution %g, %llu branch(es) dropped from full "
+                         "ray stacks\n", o.tracing.max_depth, double(o.tracing.min_contribution),
+                         static_cast<unsigned long long>(counts.dropped_rays));
         if (counts.nonfinite_samples)
             std::fprintf(stderr, "raystack: warning: %u samples were NaN or infinite and were dropped\n",
                          counts.nonfinite_samples);
@@ -120,7 +158,7 @@ Command add_render_command(CLI::App& app)
 {
     auto o = std::make_shared<RenderOptions>();
     CLI::App* sub = app.add_subcommand("render", "Render a scene headless, to a PNG or EXR file");
-    sub->add_option("scene", o->scene, "Scene file (.gltf, .glb)")->required();
+    sub->add_option("scene", o->scene, "Scene file (.gltf, .glb, or .json: docs/scene-format.md)")->required();
     sub->add_option("-o,--output", o->output, "Output image: .png (tone-mapped 8-bit sRGB) or .exr (linear float RGB)")
         ->required();
     sub->add_option("--width", o->width, "Image width in pixels (default 512, or from --height and the camera's aspect)")
@@ -134,6 +172,22 @@ Command add_render_command(CLI::App& app)
         names.push_back(i.name);
     sub->add_option("--integrator", o->integrator, "Integrator")->check(CLI::IsMember(names))->capture_default_str();
     sub->add_option("--seed", o->seed, "Seed of the random numbers (same seed, same image)")->capture_default_str();
+    sub->add_option("--time", o->time_limit, "Stop after this many seconds even before --spp (whole samples per pixel)")
+        ->check(CLI::PositiveNumber);
+    add_scene_options(*sub, o->scene_options);
+    sub->add_option("--max-depth", o->tracing.max_depth, "whitted: reflection/refraction bounces after the camera ray")
+        ->check(CLI::Range(0u, 64u))
+        ->capture_default_str();
+    sub->add_option("--min-contribution", o->tracing.min_contribution,
+                    "whitted: a branch of the ray tree whose weight's luminance is below this is not traced")
+        ->check(CLI::Range(0.0f, 1.0f))
+        ->capture_default_str();
+    sub->add_option("--shadow-rays", o->tracing.shadow_rays, "whitted: stratified shadow rays per area light and hit")
+        ->check(CLI::Range(1u, 1024u))
+        ->capture_default_str();
+    sub->add_option("--glossy-rays", o->tracing.glossy_rays, "whitted: rays around the mirror direction at a glossy camera-ray hit")
+        ->check(CLI::Range(1u, 1024u))
+        ->capture_default_str();
     sub->add_option("--device", o->device, "Index of the Vulkan device to use (see raystack info)");
     sub->add_flag("--validate", o->validate, "Enable the Vulkan validation layers; any message fails the render");
     sub->add_flag("--stats", o->stats, "Print BVH statistics");
@@ -141,7 +195,11 @@ Command add_render_command(CLI::App& app)
     sub->add_option("--tonemap", o->tonemap, "PNG only: tone curve")
         ->check(CLI::IsMember({"none", "reinhard", "aces"}))
         ->capture_default_str();
-    return {sub, [o]() { return run_render(*o); }};
+    return {sub, [o, sub]() {
+                RenderOptions options = *o;
+                options.given = [sub](const char* name) { return sub->count(name) > 0; };
+                return run_render(options);
+            }};
 }
 
 } // namespace rs::app

@@ -14,7 +14,7 @@ Command add_view_command(CLI::App& app)
     auto vsync = std::make_shared<std::string>("on");
     auto no_overlay = std::make_shared<bool>(false);
     CLI::App* sub = app.add_subcommand("view", "Open a window whose image refines while the camera stands still");
-    sub->add_option("scene", o->scene, "Scene file (.gltf, .glb)")->required();
+    sub->add_option("scene", o->scene, "Scene file (.gltf, .glb, or .json: docs/scene-format.md)")->required();
     sub->add_option("--width", o->width, "Window width in pixels (default 512, or from --height and the camera's aspect)")
         ->check(CLI::Range(1u, 16384u));
     sub->add_option("--height", o->height, "Window height in pixels (default from the width and the camera's aspect)")
@@ -22,14 +22,13 @@ Command add_view_command(CLI::App& app)
     std::vector<std::string> names;
     for (const IntegratorInfo& i : integrators())
         names.push_back(i.name);
-    sub->add_option("--integrator", o->integrator, "Integrator (the overlay switches it too)")
-        ->check(CLI::IsMember(names))
-        ->capture_default_str();
-    sub->add_option("--seed", o->seed, "Seed of the random numbers (same seed and spp, same image as render)")
-        ->capture_default_str();
+    sub->add_option("--integrator", o->integrator, "Integrator (default: the scene file's, else raycast; the overlay switches it)")
+        ->check(CLI::IsMember(names));
+    sub->add_option("--seed", o->seed, "Seed of the random numbers (default: the scene file's, else 0; same seed, same image as render)");
     sub->add_option("--device", o->device, "Index of the Vulkan device to use (see raystack info)");
     sub->add_flag("--validate", o->validate, "Enable the Vulkan validation layers; any message makes the exit code 1");
-    sub->add_option("--max-depth", o->max_depth, "Bounces after the camera ray (whitted)")->check(CLI::Range(0u, 64u));
+    sub->add_option("--max-depth", o->max_depth, "whitted: bounces after the camera ray (default: the scene file's, else 5)")
+        ->check(CLI::Range(0u, 64u));
     sub->add_option("--exposure", o->exposure, "Exposure in stops, of the display and PNG screenshots")
         ->check(CLI::Range(-20.0f, 20.0f));
     sub->add_option("--tonemap", o->tonemap, "Tone curve of the display and PNG screenshots")

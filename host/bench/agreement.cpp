@@ -42,14 +42,15 @@ double edge_closeness(const gpu::TraceRay& ray, std::span<const glm::vec3> posit
 std::string Agreement::summary() const
 {
     char text[160];
-    std::snprintf(text, sizeof(text), "%.4f%% agree, %.4f%% with ties (%zu rays): %zu ties, %zu at edges, %zu other",
-                  100.0 * agree_fraction(), 100.0 * consistent_fraction(), rays, ties, edges, other);
+    std::snprintf(text, sizeof(text),
+                  "%.4f%% agree, %.4f%% with ties (%zu rays): %zu ties, %zu at edges, %zu at interval ends, %zu other",
+                  100.0 * agree_fraction(), 100.0 * consistent_fraction(), rays, ties, edges, ends, other);
     return text;
 }
 
 Agreement compare_hits(std::span<const gpu::TraceRay> rays, std::span<const gpu::TraceHit> ours,
                        std::span<const gpu::TraceHit> reference, std::span<const glm::vec3> positions, bool any_hit,
-                       const std::function<std::uint32_t(std::size_t)>& blocker)
+                       const std::function<std::vector<gpu::TraceHit>(std::size_t)>& blockers)
 {
     Agreement a;
     const std::size_t n = std::min({rays.size(), ours.size(), reference.size()});
@@ -61,10 +62,20 @@ Agreement compare_hits(std::span<const gpu::TraceRay> rays, std::span<const gpu:
         const gpu::TraceHit& y = reference[i];
         if (is_hit(x) != is_hit(y)) {
             // The one that missed gives no triangle; the one that hit is judged by its triangle.
-            std::uint32_t p = is_hit(x) ? x.primitive : y.primitive;
+            std::vector<gpu::TraceHit> candidates{is_hit(x) ? x : y};
             if (any_hit)
-                p = blocker ? blocker(i) : gpu::RS_TRACE_MISS;
-            if (edge_closeness(rays[i], positions, p) < edge)
+                candidates = blockers ? blockers(i) : std::vector<gpu::TraceHit>{};
+            bool at_end = false, at_edge = false;
+            for (const gpu::TraceHit& h : candidates) {
+                if (!is_hit(h))
+                    continue;
+                at_end = at_end || same_distance(h.t, rays[i].t_min, rays[i]) ||
+                         (std::isfinite(rays[i].t_max) && same_distance(h.t, rays[i].t_max, rays[i]));
+                at_edge = at_edge || edge_closeness(rays[i], positions, h.primitive) < edge;
+            }
+            if (at_end)
+                ++a.ends;
+            else if (at_edge)
                 ++a.edges;
             else
                 ++a.other;

@@ -7,6 +7,9 @@
 //          distances, and the ray passes within a relative 1e-4 of an edge or vertex of a triangle involved
 //          (the two tests decide such rays by different arithmetic; Embree's default test is not
 //          watertight, so it can also let a ray slip between two triangles);
+//   ends:  one tracer hit and the other did not, at a distance within float tolerance of t_min or t_max
+//          (raystack's interval is open, Embree's closed: a shadow ray that ends on a surface, or starts on
+//          one where two surfaces meet);
 //   other: none of these: a real disagreement.
 #pragma once
 
@@ -15,6 +18,7 @@
 #include <functional>
 #include <span>
 #include <string>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -27,6 +31,7 @@ struct Agreement {
     std::size_t agree = 0;
     std::size_t ties = 0;
     std::size_t edges = 0;
+    std::size_t ends = 0;
     std::size_t other = 0;
     double agree_fraction() const { return rays ? double(agree) / double(rays) : 1.0; }
     // Ties have the same distance, and both primitives are at it: each answer is right. So the check asks
@@ -34,14 +39,16 @@ struct Agreement {
     double consistent_fraction() const { return rays ? double(agree + ties) / double(rays) : 1.0; }
     static constexpr double required = 0.9999;
     bool acceptable() const { return consistent_fraction() >= required; }
-    std::string summary() const; // "99.9980% agree, 99.9990% with ties; 3 ties, 12 at edges, 0 other"
+    std::string summary() const; // "99.9980% agree, 99.9990% with ties (N rays): 3 ties, 12 at edges, ..."
+
 };
 
 // positions: three per triangle in input order (the primitive ids of both results index them). Any-hit
-// results name no triangle, so for a disagreement there `blocker(i)` is asked for the primitive nearest
-// along ray i within its interval (or RS_TRACE_MISS), to judge whether the ray grazes an edge.
+// results name no triangle, so for a disagreement there `blockers(i)` is asked for the nearest hits along
+// ray i within its interval (each tracer's closest hit, say), to judge whether the ray grazes an edge or
+// an end of its interval.
 Agreement compare_hits(std::span<const gpu::TraceRay> rays, std::span<const gpu::TraceHit> ours,
                        std::span<const gpu::TraceHit> reference, std::span<const glm::vec3> positions, bool any_hit,
-                       const std::function<std::uint32_t(std::size_t)>& blocker = {});
+                       const std::function<std::vector<gpu::TraceHit>(std::size_t)>& blockers = {});
 
 } // namespace rs::bench

@@ -364,6 +364,7 @@ void Suite::bench_scene(const BenchScene& scene)
              << pad("embree8 " + std::to_string(threads_) + " thr", 24) << "gpu/embree1  gpu/embree8";
     out_ << "\n";
     std::vector<std::string> agreement_lines;
+    std::unique_ptr<EmbreeTracer> robust_embree; // built when first needed
     for (const RayBatch& batch : batches) {
         BatchFigures f;
         f.name = batch.name;
@@ -393,19 +394,31 @@ void Suite::bench_scene(const BenchScene& scene)
         });
         record("raystack-cpu", threads_, f.cpu);
 
-        auto blocker = [&](std::size_t i) {
-            const gpu::TraceRay& r = batch.rays[i];
-            const auto h = trace_closest(traced.bvh, traced.triangles, Ray{r.origin, r.direction, r.t_min, r.t_max});
-            return h ? traced.triangles[h->triangle].source : gpu::RS_TRACE_MISS;
+        // For any-hit disagreements: the closest hits of raystack (CPU) and Embree along the ray, the interval
+        // widened a little so that a blocker just outside it (an end case) is found.
+        auto blockers = [&](std::size_t i) {
+            gpu::TraceRay r = batch.rays[i];
+            const float slack = 1e-4f * std::max(1.0f, std::abs(r.t_max) < 1e30f ? r.t_max : 1.0f);
+            r.t_min = std::max(0.0f, r.t_min - slack);
+            r.t_max += slack;
+            std::vector<gpu::TraceHit> found;
+            if (const auto h = trace_closest(traced.bvh, traced.triangles, Ray{r.origin, r.direction, r.t_min, r.t_max}))
+                found.push_back({h->t, traced.triangles[h->triangle].source});
+            if (embree) {
+                std::vector<gpu::TraceHit> e;
+                embree->trace(std::span(&r, 1), false, EmbreeApi::single, 1, e);
+                found.push_back(e[0]);
+            }
+            return found;
         };
         // The GPU kernel against the same traversal on the CPU: only float contraction differs, so a
         // disagreement beyond edge cases is a bug.
         if (gpu) {
-            const Agreement a = compare_hits(batch.rays, gpu_hits, cpu_hits, scene.positions, batch.any_hit, blocker);
+            const Agreement a = compare_hits(batch.rays, gpu_hits, cpu_hits, scene.positions, batch.any_hit, blockers);
             report_.add(with({{"kind", "agreement"}, {"rays", batch.name}, {"tracer", "raystack-gpu"}, {"reference", "raystack-cpu"},
-                              {"agree", a.agree}, {"ties", a.ties}, {"edges", a.edges}, {"other", a.other}, {"ray_count", a.rays},
-                              {"agree_fraction", a.agree_fraction()}}));
-            agreement_lines.push_back(batch.name + " gpu vs cpu: " + a.summary());
+                              {"agree", a.agree}, {"ties", a.ties}, {"edges", a.edges}, {"ends", a.ends}, {"other", a.other},
+                              {"ray_count", a.rays}, {"agree_fraction", a.agree_fraction()}}));
+            agreement_lines.push_back(batch.name + " raystack-gpu vs raystack-cpu: " + a.summary());
             if (!a.acceptable() || a.other > 0)
                 correctness_failure(name + " " + batch.name + ": GPU kernel vs CPU traversal: " + a.summary());
         }
@@ -425,13 +438,26 @@ void Suite::bench_scene(const BenchScene& scene)
             record("embree8", 1, f.embree8_one);
             record("embree8", threads_, f.embree8_all);
             const std::vector<gpu::TraceHit>& ours = gpu ? gpu_hits : cpu_hits;
-            const Agreement a = compare_hits(batch.rays, ours, embree_hits, scene.positions, batch.any_hit, blocker);
-            report_.add(with({{"kind", "agreement"}, {"rays", batch.name}, {"tracer", gpu ? "raystack-gpu" : "raystack-cpu"},
-                              {"reference", "embree1"}, {"agree", a.agree}, {"ties", a.ties}, {"edges", a.edges},
-                              {"other", a.other}, {"ray_count", a.rays}, {"agree_fraction", a.agree_fraction()}}));
-            agreement_lines.push_back(batch.name + std::string(gpu ? " gpu" : " cpu") + " vs embree: " + a.summary());
-            if (!a.acceptable())
-                correctness_failure(name + " " + batch.name + ": raystack vs Embree: " + a.summary());
+            const std::string who = gpu ? "raystack-gpu" : "raystack-cpu";
+            auto check = [&](const std::vector<gpu::TraceHit>& reference, const char* reference_name) {
+                const Agreement a = compare_hits(batch.rays, ours, reference, scene.positions, batch.any_hit, blockers);
+                report_.add(with({{"kind", "agreement"}, {"rays", batch.name}, {"tracer", who}, {"reference", reference_name},
+                                  {"agree", a.agree}, {"ties", a.ties}, {"edges", a.edges}, {"ends", a.ends}, {"other", a.other},
+                                  {"ray_count", a.rays}, {"agree_fraction", a.agree_fraction()}}));
+                agreement_lines.push_back(batch.name + " " + who + " vs " + reference_name + ": " + a.summary());
+                return a;
+            };
+            // Embree's default triangle test is not watertight: rays slip through shared edges. Where that
+            // alone takes agreement under the mark, Embree's robust (watertight) mode is the reference.
+            if (!check(embree_hits, "embree1").acceptable()) {
+                if (!robust_embree)
+                    robust_embree = std::make_unique<EmbreeTracer>(scene.positions, threads_, true);
+                std::vector<gpu::TraceHit> robust_hits;
+                robust_embree->trace(batch.rays, batch.any_hit, EmbreeApi::single, threads_, robust_hits);
+                const Agreement a = check(robust_hits, "embree1-robust");
+                if (!a.acceptable())
+                    correctness_failure(name + " " + batch.name + ": raystack vs Embree (robust): " + a.summary());
+            }
             if (gpu) {
                 report_.add(with({{"kind", "ratio"}, {"what", "Mrays/s raystack-gpu/embree1"}, {"rays", batch.name},
                                   {"threads", threads_}, {"value", f.gpu.median / std::max(f.embree1_all.median, 1e-12)}}));

@@ -37,6 +37,7 @@ struct EmbreeTracer::State {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
     std::span<const glm::vec3> positions;
+    bool robust = false;
     std::atomic<std::int64_t> bytes{0};
     std::string last_error;
 
@@ -57,7 +58,8 @@ std::string embree_description()
            std::to_string(RTC_VERSION_PATCH) + ", isa=avx2";
 }
 
-EmbreeTracer::EmbreeTracer(std::span<const glm::vec3> positions, unsigned build_threads) : state_(std::make_unique<State>())
+EmbreeTracer::EmbreeTracer(std::span<const glm::vec3> positions, unsigned build_threads, bool robust)
+    : state_(std::make_unique<State>())
 {
     // avx2: the same 8-wide vectors lavapipe uses on this kind of CPU, the fair peer for one ray per lane.
     const std::string config = "isa=avx2,threads=" + std::to_string(build_threads);
@@ -75,6 +77,7 @@ EmbreeTracer::EmbreeTracer(std::span<const glm::vec3> positions, unsigned build_
         },
         state_.get());
     state_->positions = positions;
+    state_->robust = robust;
     try {
         rebuild();
     } catch (...) {
@@ -102,6 +105,8 @@ double EmbreeTracer::rebuild()
     const std::size_t triangles = s.positions.size() / 3;
     s.scene = rtcNewScene(s.device);
     rtcSetSceneBuildQuality(s.scene, RTC_BUILD_QUALITY_MEDIUM);
+    if (s.robust)
+        rtcSetSceneFlags(s.scene, RTC_SCENE_FLAG_ROBUST);
     RTCGeometry geometry = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_TRIANGLE);
     s.check("rtcNewGeometry");
     // Embree's own buffers are padded as its vector loads need; a triangle soup, like raystack's input.
@@ -214,7 +219,7 @@ struct EmbreeTracer::State {};
 bool embree_available() { return false; }
 std::string embree_description() { return "Embree not found at build time (Debian: libembree-dev)"; }
 
-EmbreeTracer::EmbreeTracer(std::span<const glm::vec3>, unsigned) { throw std::runtime_error(embree_description()); }
+EmbreeTracer::EmbreeTracer(std::span<const glm::vec3>, unsigned, bool) { throw std::runtime_error(embree_description()); }
 EmbreeTracer::~EmbreeTracer() = default;
 double EmbreeTracer::rebuild() { return 0.0; }
 std::uint64_t EmbreeTracer::scene_bytes() const { return 0; }

@@ -30,7 +30,9 @@ class EmbreeTracer {
 public:
     // A device limited to `build_threads` threads (0: all) with isa=avx2, and a scene over `positions`
     // (three per triangle) built at RTC_BUILD_QUALITY_MEDIUM. Throws std::runtime_error with Embree's error.
-    EmbreeTracer(std::span<const glm::vec3> positions, unsigned build_threads = 0);
+    // robust: RTC_SCENE_FLAG_ROBUST, Embree's watertight mode ("avoid optimizations that reduce arithmetic
+    // accuracy"), slower; its default test can let a ray slip through an edge shared by two triangles.
+    EmbreeTracer(std::span<const glm::vec3> positions, unsigned build_threads = 0, bool robust = false);
     ~EmbreeTracer();
     EmbreeTracer(const EmbreeTracer&) = delete;
     EmbreeTracer& operator=(const EmbreeTracer&) = delete;

@@ -2,7 +2,12 @@
 
 #include <cmath>
 
+#include "shared/tone_curves.h"
+
 namespace rs {
+
+static_assert(std::uint32_t(ToneCurve::clamp) == gpu::RS_TONE_CLAMP && std::uint32_t(ToneCurve::reinhard) == gpu::RS_TONE_REINHARD &&
+              std::uint32_t(ToneCurve::aces) == gpu::RS_TONE_ACES);
 
 std::optional<ToneCurve> parse_tone_curve(std::string_view name)
 {
@@ -15,27 +20,11 @@ std::optional<ToneCurve> parse_tone_curve(std::string_view name)
     return std::nullopt;
 }
 
-float srgb_encode(float c)
-{
-    c = glm::clamp(c, 0.0f, 1.0f);
-    return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-}
+float srgb_encode(float c) { return gpu::srgb_encode(c); }
 
 float srgb_decode(float c)
 {
     return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
-}
-
-static float tone(float x, ToneCurve curve)
-{
-    if (!(x > 0.0f)) // negative and NaN show as black
-        return 0.0f;
-    switch (curve) {
-    case ToneCurve::clamp: return std::min(x, 1.0f);
-    case ToneCurve::reinhard: return x / (1.0f + x);
-    case ToneCurve::aces: return glm::clamp((x * (2.51f * x + 0.03f)) / (x * (2.43f * x + 0.59f) + 0.14f), 0.0f, 1.0f);
-    }
-    return x;
 }
 
 glm::u8vec3 tonemap_pixel(glm::vec3 radiance, const ToneMapping& mapping)
@@ -43,7 +32,7 @@ glm::u8vec3 tonemap_pixel(glm::vec3 radiance, const ToneMapping& mapping)
     float scale = std::exp2(mapping.exposure_stops);
     glm::u8vec3 out;
     for (int c = 0; c < 3; ++c)
-        out[c] = static_cast<std::uint8_t>(std::lround(255.0f * srgb_encode(tone(radiance[c] * scale, mapping.curve))));
+        out[c] = static_cast<std::uint8_t>(std::lround(255.0f * gpu::srgb_encode(gpu::tone_curve(radiance[c] * scale, std::uint32_t(mapping.curve)))));
     return out;
 }
 

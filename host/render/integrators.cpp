@@ -1,6 +1,9 @@
 #include "render/integrators.h"
 
+#include "packed/packed_scene.h"
+
 #include <algorithm>
+#include <stdexcept>
 
 namespace rs {
 
@@ -11,9 +14,29 @@ const std::vector<IntegratorInfo>& integrators()
         {"whitted", "Whitted ray tracing (1980): the ray tree of mirror reflection and refraction, Fresnel, soft "
                     "shadows from area lights, glossy reflection"},
         {"path", "Monte Carlo path tracing: glTF PBR materials, next-event estimation with MIS, environment "
-                 "lighting, progressive"},
+                 "lighting, progressive",
+         true},
     };
     return list;
+}
+
+const IntegratorInfo& integrator_info(const std::string& name)
+{
+    for (const IntegratorInfo& i : integrators())
+        if (i.name == name)
+            return i;
+    throw std::out_of_range("unknown integrator '" + name + "'");
+}
+
+std::uint32_t samples_per_dispatch(const std::string& integrator, const PackedScene& scene)
+{
+    constexpr std::uint64_t unlimited = 1u << 16, loop_limit = 65535, segments = 16;
+    if (!integrator_info(integrator).loop_limited)
+        return unlimited;
+    std::uint64_t per_ray = scene.bvh.nodes.size() + scene.triangles.size() + 1;
+    std::uint64_t rays = 3 + scene.lights.size();
+    std::uint64_t per_sample = segments * (rays * per_ray + 64 + scene.lights.size());
+    return std::uint32_t(std::clamp<std::uint64_t>(loop_limit / per_sample, 4, 64));
 }
 
 bool is_integrator(const std::string& name)

@@ -54,6 +54,7 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
 {
     if (!is_integrator(integrator))
         throw GpuError("unknown integrator '" + integrator + "'");
+    max_samples_per_dispatch_ = samples_per_dispatch(integrator, scene);
     std::vector<VkDescriptorType> bindings(gpu::RS_BINDING_COUNT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
     bindings[gpu::RS_BINDING_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     pipeline_ = std::make_unique<ComputePipeline>(context, integrator, bindings, std::uint32_t(sizeof(gpu::DispatchParams)));
@@ -123,20 +124,21 @@ void Renderer::add_samples(std::uint32_t samples, const std::function<void(std::
     }
 }
 
-bool Renderer::add_samples_until(std::uint32_t samples, std::chrono::steady_clock::time_point deadline)
+bool Renderer::add_samples_until(std::uint32_t samples, std::chrono::steady_clock::time_point deadline,
+                                 std::uint32_t tile)
 {
-    const std::uint32_t width = frame_.image.x;
-    const std::uint32_t height = frame_.image.y;
-    const std::uint32_t tile_w = std::min(width, tile_size);
-    const std::uint32_t tile_h = std::min(height, tile_size);
-    const std::uint32_t tiles_x = (width + tile_w - 1) / tile_w;
-    const std::uint32_t tiles = tiles_x * ((height + tile_h - 1) / tile_h);
-    const std::uint32_t batch = std::clamp<std::uint32_t>(samples_per_submission / (tile_w * tile_h), 1u, 1u << 16);
     if (!pass_) {
         if (samples == 0)
             return true;
-        pass_ = Pass{samples_done_ + samples, samples_done_, 0};
+        pass_ = Pass{samples_done_ + samples, samples_done_, 0, std::clamp(tile, 1u, tile_size)};
     }
+    const std::uint32_t width = frame_.image.x;
+    const std::uint32_t height = frame_.image.y;
+    const std::uint32_t tile_w = std::min(width, pass_->tile);
+    const std::uint32_t tile_h = std::min(height, pass_->tile);
+    const std::uint32_t tiles_x = (width + tile_w - 1) / tile_w;
+    const std::uint32_t tiles = tiles_x * ((height + tile_h - 1) / tile_h);
+    const std::uint32_t batch = std::clamp<std::uint32_t>(samples_per_submission / (tile_w * tile_h), 1u, 1u << 16);
     for (;;) {
         std::uint32_t n = std::min(batch, pass_->target - pass_->batch_first);
         std::uint32_t x0 = pass_->next_tile % tiles_x * tile_w;
@@ -169,9 +171,19 @@ void Renderer::dispatch(const gpu::DispatchParams& params)
         vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &barrier,
                              0, nullptr, 0, nullptr);
         timer_.record_start(cmd);
-        pipeline_->record_bind(cmd, &params);
-        vkCmdDispatch(cmd, (params.tile.z + gpu::RS_WORKGROUP_SIZE_X - 1) / gpu::RS_WORKGROUP_SIZE_X,
-                      (params.tile.w + gpu::RS_WORKGROUP_SIZE_Y - 1) / gpu::RS_WORKGROUP_SIZE_Y, 1);
+        // The samples in dispatches of at most max_samples_per_dispatch_ (IntegratorInfo), one submission.
+        const std::uint32_t end = params.samples.x + params.samples.y;
+        for (std::uint32_t first = params.samples.x; first < end; first += max_samples_per_dispatch_) {
+            if (first != params.samples.x)
+                vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1,
+                                     &barrier, 0, nullptr, 0, nullptr);
+            gpu::DispatchParams part = params;
+            part.samples.x = first;
+            part.samples.y = std::min(max_samples_per_dispatch_, end - first);
+            pipeline_->record_bind(cmd, &part);
+            vkCmdDispatch(cmd, (params.tile.z + gpu::RS_WORKGROUP_SIZE_X - 1) / gpu::RS_WORKGROUP_SIZE_X,
+                          (params.tile.w + gpu::RS_WORKGROUP_SIZE_Y - 1) / gpu::RS_WORKGROUP_SIZE_Y, 1);
+        }
         timer_.record_stop(cmd);
     });
     gpu_seconds_ += timer_.seconds();

@@ -42,7 +42,10 @@ public:
     // returns after the first tile that ends at or past `deadline`; the next call resumes the pass where
     // this one stopped. Returns true when the pass completed. Until then some tiles hold one pass more than
     // others, which the per-pixel mean allows for (each pixel's sum carries its own sample count).
-    bool add_samples_until(std::uint32_t samples, std::chrono::steady_clock::time_point deadline);
+    // `tile` (pixels a side, at most tile_size) sets the granularity of a new pass: smaller tiles keep
+    // frames short on a slow device; a pass in progress keeps the size it started with.
+    bool add_samples_until(std::uint32_t samples, std::chrono::steady_clock::time_point deadline,
+                           std::uint32_t tile = tile_size);
     bool pass_in_progress() const { return pass_.has_value(); }
     std::uint32_t samples_done() const { return samples_done_; } // complete passes only
     const gpu::FrameParams& frame() const { return frame_; }
@@ -69,6 +72,7 @@ private:
     Buffer lights_;
     Buffer emitters_;
     Buffer environment_;
+    std::uint32_t max_samples_per_dispatch_ = 1u << 16; // samples_per_dispatch() (integrators.h)
     std::optional<Buffer> accumulation_; // reallocated by restart for a larger image
     Buffer counters_;
     std::unique_ptr<ComputePipeline> pipeline_;
@@ -82,6 +86,7 @@ private:
         std::uint32_t target = 0;
         std::uint32_t batch_first = 0;
         std::uint32_t next_tile = 0;
+        std::uint32_t tile = tile_size;
     };
     std::optional<Pass> pass_;
     void allocate_accumulation(const gpu::FrameParams& frame);

@@ -22,6 +22,8 @@ namespace fs = std::filesystem;
 
 std::string format_number(double x)
 {
+    if (x == std::floor(x) && std::abs(x) < 1e15)
+        return std::to_string(static_cast<long long>(x));
     std::ostringstream s;
     s << x;
     return s.str();

@@ -63,8 +63,8 @@
 // directly; they go to the record unchanged. pbr_from_classic() gives such a material the PBR parameters
 // the path tracer reads when the file does not state them.
 //
-// A checker (Checker) alternates kd and base_color with its colour; ka follows kd (scaled by the same
-// ratio per channel) so that the cells keep their contrast in the shadows.
+// A checker (Checker) alternates kd and base_color with its colour c; in c's cells ka becomes
+// c x luminance(ka) / luminance(kd), so that both kinds of cell keep their ratio of ambient to diffuse.
 #pragma once
 
 #include "scene/scene.h"

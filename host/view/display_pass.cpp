@@ -5,6 +5,7 @@
 
 #include "gpu/vk_check.h"
 #include "shared/display.h"
+#include "shared/tone_curves.h"
 
 namespace rs {
 

@@ -1,5 +1,8 @@
 #include "view/refinement.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace rs {
 
 std::uint32_t Refinement::scale(bool moving, glm::uvec2 window, std::uint32_t samples_per_frame) const
@@ -17,6 +20,15 @@ std::uint32_t Refinement::scale(bool moving, glm::uvec2 window, std::uint32_t sa
             break;
     }
     return s;
+}
+
+std::uint32_t Refinement::tile(std::uint32_t samples_per_frame, std::uint32_t max_tile) const
+{
+    if (seconds_per_pixel_sample_ <= 0.0)
+        return std::min(64u, max_tile);
+    double pixels = 0.5 * budget_ / (seconds_per_pixel_sample_ * double(std::max(samples_per_frame, 1u)));
+    std::uint32_t side = std::uint32_t(std::sqrt(pixels)) / 16 * 16;
+    return std::clamp(side, 16u, max_tile);
 }
 
 glm::uvec2 Refinement::render_size(glm::uvec2 window, std::uint32_t scale)

@@ -18,6 +18,10 @@ public:
     // The divisor of the window's size for the render: 1 while still; while moving the smallest power of
     // two (up to 16) whose pass of `samples_per_frame` samples is estimated to take at most half the budget.
     std::uint32_t scale(bool moving, glm::uvec2 window, std::uint32_t samples_per_frame) const;
+    // The side of the square tiles a pass is split into, at most `max_tile`: the largest multiple of 16
+    // whose tile of `samples_per_frame` samples is estimated to take at most half the budget (16 at least,
+    // 64 until a pass has been measured), so that even a slow integrator leaves every frame time to show.
+    std::uint32_t tile(std::uint32_t samples_per_frame, std::uint32_t max_tile) const;
     // The render size for a scale: the window's size divided, rounded up.
     static glm::uvec2 render_size(glm::uvec2 window, std::uint32_t scale);
 

@@ -133,10 +133,10 @@ std::string camera_json(const ViewCamera& view, float aperture_radius, float foc
     char fov[32];
     std::snprintf(fov, sizeof(fov), "%.6g", double(glm::degrees(view.yfov)));
     std::string s = "{\"camera\": {\"position\": " + vec(view.position) + ", \"look_at\": " + vec(view.look_at) +
-                    ", \"up\": " + vec(view.up) + ", \"yfov_degrees\": " + fov;
+                    ", \"up\": " + vec(view.up) + ", \"fov\": " + fov;
     if (aperture_radius > 0.0f) {
         char lens[96];
-        std::snprintf(lens, sizeof(lens), ", \"aperture_radius\": %.6g, \"focus_distance\": %.6g", double(aperture_radius),
+        std::snprintf(lens, sizeof(lens), ", \"aperture\": %.6g, \"focus_distance\": %.6g", double(aperture_radius),
                       double(focus_distance));
         s += lens;
     }

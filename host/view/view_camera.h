@@ -44,9 +44,10 @@ void fly(ViewCamera& view, glm::vec3 metres);
 // distance where the sphere fits the narrower of the two fields of view.
 void frame_bounds(ViewCamera& view, const Bounds& bounds, float aspect);
 
-// The camera as the native scene format's JSON object (docs/scene-format.md), one line:
-// {"camera": {"position": [x, y, z], "look_at": [x, y, z], "up": [x, y, z], "yfov_degrees": f}},
-// plus "aperture_radius" and "focus_distance" (metres) when the lens is a thin lens.
+// The camera as the native scene format's JSON object (docs/scene-format.md), one line that is itself a
+// valid scene file: {"camera": {"position": [x, y, z], "look_at": [x, y, z], "up": [x, y, z], "fov": f}}
+// (fov: the full vertical field of view, degrees), plus "aperture" (thin-lens radius) and
+// "focus_distance" (metres) when the lens is a thin lens.
 std::string camera_json(const ViewCamera& view, float aperture_radius, float focus_distance);
 
 } // namespace rs

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <sstream>
 
 #include <GLFW/glfw3.h>
 
@@ -15,6 +16,7 @@
 #include "render/integrators.h"
 #include "render/renderer.h"
 #include "scene/scene_defaults.h"
+#include "scene/scene_error.h"
 #include "scene/scene_loader.h"
 #include "view/camera_input.h"
 #include "view/control_panel.h"
@@ -38,12 +40,12 @@ double seconds_between(Clock::time_point a, Clock::time_point b) { return std::c
 // that pauses for a frame or two does not start a full-resolution pass it would throw away at once.
 constexpr double settle_seconds = 0.15;
 
-// The window's size: what the options say, the missing side from the camera's aspect ratio, else 512
-// wide (the rule of `raystack render`, so that both give the same image for the same options).
-glm::uvec2 window_size(const ViewerOptions& o, const Camera& camera)
+// The window's size: what the options (or the scene file) say, the missing side from the camera's aspect
+// ratio, else 512 wide (the rule of `raystack render`, so that both give the same image).
+glm::uvec2 window_size(std::optional<std::uint32_t> width, std::optional<std::uint32_t> height, const Camera& camera)
 {
     float aspect = camera.aspect.value_or(1.0f);
-    std::uint32_t w = o.width.value_or(0), h = o.height.value_or(0);
+    std::uint32_t w = width.value_or(0), h = height.value_or(0);
     if (!w && !h)
         w = 512;
     if (!w)
@@ -51,6 +53,14 @@ glm::uvec2 window_size(const ViewerOptions& o, const Camera& camera)
     if (!h)
         h = std::max<std::uint32_t>(1, std::uint32_t(std::lround(float(w) / aspect)));
     return {w, h};
+}
+
+// The lights a scene needs for an integrator: the rule of `raystack render` (render_command.cpp). The
+// path tracer samples emissive surfaces and the environment itself: a stand-in point light only where
+// nothing else lights the scene.
+LightSources light_sources(const std::string& integrator)
+{
+    return integrator == "path" ? LightSources::punctual_and_emitters : LightSources::punctual_only;
 }
 
 // The objects of the one frame in flight: its command buffer, the fence its submission signals, and the
@@ -132,6 +142,7 @@ private:
     bool overlay_wants_keyboard() const { return overlay_ && settings_.overlay && overlay_->wants_keyboard(); }
 
     gpu::FrameParams frame_params(glm::uvec2 size) const;
+    void pack_for(const std::string& integrator, std::ostream& notes);
     void draw_frame(glm::uvec2 window, glm::uvec2 render);
     void screenshot();
     void print_camera();
@@ -140,8 +151,11 @@ private:
     const ViewerOptions& options_;
     std::ostream& out_;
     std::ostream& err_;
+    Scene loaded_; // as the file has it; completed per integrator into scene_
     Scene scene_;
     PackedScene packed_;
+    std::uint32_t seed_ = 0;
+    TracingOptions tracing_; // the scene file's; the panel's max depth replaces max_depth
     Camera file_camera_;
     ViewCamera file_view_;
     ViewCamera view_;
@@ -171,19 +185,33 @@ private:
     double pass_seconds_ = 0.0;
     double ms_per_frame_ = 0.0;
     double mrays_per_second_ = 0.0;
+    double sample_seconds_ = 0.0; // wall time spent in sample dispatches (each waits for its completion)
     Clock::time_point stats_time_;
     std::uint64_t stats_rays_ = 0;
-    double stats_gpu_seconds_ = 0.0;
+    double stats_sample_seconds_ = 0.0;
     std::uint32_t title_spp_ = ~0u;
+    Clock::time_point title_time_;
+    bool screenshot_failed_ = false;
 };
 
 Viewer::Viewer(const ViewerOptions& options, std::ostream& out, std::ostream& err)
     : options_(options), out_(out), err_(err), refinement_(options.frame_budget_ms * 1e-3)
 {
-    scene_ = load_scene(options.scene, err);
-    complete_scene(scene_, err);
+    loaded_ = load_scene(options.scene, err);
+    const RenderSettings& r = loaded_.render;
+    std::string integrator = options.integrator.value_or(r.integrator.value_or("raycast"));
+    if (!is_integrator(integrator))
+        throw SceneError(options.scene.string() + ": render.integrator: unknown integrator '" + integrator + "'");
+    seed_ = options.seed.value_or(r.seed.value_or(0u));
+    tracing_.max_depth = r.max_depth.value_or(tracing_.max_depth);
+    tracing_.min_contribution = r.min_contribution.value_or(tracing_.min_contribution);
+    tracing_.shadow_rays = r.shadow_rays.value_or(tracing_.shadow_rays);
+    tracing_.glossy_rays = r.glossy_rays.value_or(tracing_.glossy_rays);
+    scene_ = loaded_;
+    complete_scene(scene_, err, light_sources(integrator));
     file_camera_ = *scene_.camera;
-    glm::uvec2 size = window_size(options, file_camera_);
+    glm::uvec2 size = window_size(options.width ? options.width : r.width, options.height ? options.height : r.height,
+                                  file_camera_);
     // The window first: without a display the viewer stops here, before the BVH build.
     window_ = std::make_unique<Window>(size.x, size.y, "raystack view: " + options.scene.filename().string());
     packed_ = pack_scene(scene_);
@@ -192,9 +220,9 @@ Viewer::Viewer(const ViewerOptions& options, std::ostream& out, std::ostream& er
     file_view_ = view_camera_from(file_camera_, bounds);
     view_ = file_view_;
 
-    settings_.integrator = options.integrator;
+    settings_.integrator = integrator;
     settings_.samples_per_frame = std::max(options.samples_per_frame, 1u);
-    settings_.max_depth = options.max_depth.value_or(TracingOptions{}.max_depth);
+    settings_.max_depth = options.max_depth.value_or(tracing_.max_depth);
     settings_.aperture_radius = file_camera_.aperture_radius;
     settings_.focus_distance = file_camera_.focus_distance;
     settings_.mapping = ToneMapping{options.exposure, parse_tone_curve(options.tonemap).value_or(ToneCurve::clamp)};
@@ -256,10 +284,17 @@ gpu::FrameParams Viewer::frame_params(glm::uvec2 size) const
     Camera camera = file_pose_ ? file_camera_ : to_camera(view_);
     camera.aperture_radius = settings_.aperture_radius;
     camera.focus_distance = settings_.focus_distance;
-    TracingOptions tracing;
+    TracingOptions tracing = tracing_;
     tracing.max_depth = settings_.max_depth;
     // Jittered from the first sample on, as `render` does for more than one sample per pixel.
-    return make_frame_params(camera, packed_, size.x, size.y, options_.seed, true, tracing);
+    return make_frame_params(camera, packed_, size.x, size.y, seed_, true, tracing);
+}
+
+void Viewer::pack_for(const std::string& integrator, std::ostream& notes)
+{
+    scene_ = loaded_;
+    complete_scene(scene_, notes, light_sources(integrator));
+    packed_ = pack_scene(scene_);
 }
 
 int Viewer::run()
@@ -312,8 +347,10 @@ int Viewer::run()
         if (need_swapchain_ || !swapchain_->valid() || extent.width != fb.x || extent.height != fb.y ||
             settings_.vsync != swapchain_->vsync()) {
             need_swapchain_ = false;
-            if (!swapchain_->recreate(VkExtent2D{fb.x, fb.y}, settings_.vsync))
+            if (!swapchain_->recreate(VkExtent2D{fb.x, fb.y}, settings_.vsync)) {
+                glfwWaitEvents(); // the surface has no size yet
                 continue;
+            }
             overlay_->attach(*swapchain_);
         }
         glm::uvec2 window(swapchain_->extent().width, swapchain_->extent().height);
@@ -322,9 +359,13 @@ int Viewer::run()
         glm::uvec2 render = Refinement::render_size(window, scale);
         if (settings_.integrator != applied_.integrator) {
             renderer_.reset();
+            if (light_sources(settings_.integrator) != light_sources(applied_.integrator)) {
+                std::ostringstream notes; // said once at the start already
+                pack_for(settings_.integrator, notes);
+            }
             renderer_ = std::make_unique<Renderer>(*context_, packed_, settings_.integrator, frame_params(render));
-            stats_rays_ = 0;
-            stats_gpu_seconds_ = 0.0;
+            stats_rays_ = 0; // a new renderer counts from zero
+            stats_sample_seconds_ = sample_seconds_;
             applied_ = settings_;
             ++restarts_;
         } else if (changed || settings_.changes_image(applied_) || render.x != renderer_->frame().image.x ||
@@ -342,9 +383,12 @@ int Viewer::run()
                 pass_samples_ = limit ? std::min(settings_.samples_per_frame, limit - renderer_->samples_done())
                                       : settings_.samples_per_frame;
             Clock::time_point t = Clock::now();
-            bool complete = renderer_->add_samples_until(pass_samples_, start + std::chrono::duration_cast<Clock::duration>(
-                                                                                    std::chrono::duration<double>(refinement_.budget())));
-            pass_seconds_ += seconds_between(t, Clock::now());
+            auto deadline = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(refinement_.budget()));
+            bool complete = renderer_->add_samples_until(pass_samples_, deadline,
+                                                         refinement_.tile(pass_samples_, Renderer::tile_size));
+            double seconds = seconds_between(t, Clock::now());
+            pass_seconds_ += seconds;
+            sample_seconds_ += seconds;
             if (complete)
                 refinement_.record_pass(pass_seconds_, std::uint64_t(render.x) * render.y * pass_samples_);
         }
@@ -384,12 +428,15 @@ int Viewer::run()
         ++frames_;
         if (options_.log_frames) {
             char line[160];
-            std::snprintf(line, sizeof(line), "frame=%u spp=%u render=%ux%u window=%ux%u scale=%u restarts=%u ms=%.1f\n", frames_,
-                          renderer_->samples_done(), render.x, render.y, window.x, window.y, scale, restarts_, ms);
+            std::snprintf(line, sizeof(line),
+                          "frame=%u spp=%u render=%ux%u window=%ux%u scale=%u restarts=%u ms=%.1f mrays_per_s=%.2f\n", frames_,
+                          renderer_->samples_done(), render.x, render.y, window.x, window.y, scale, restarts_, ms,
+                          mrays_per_second_);
             out_ << line << std::flush;
         }
-        if (renderer_->samples_done() != title_spp_) {
+        if (renderer_->samples_done() != title_spp_ && seconds_between(title_time_, start) > 0.25) {
             title_spp_ = renderer_->samples_done();
+            title_time_ = start;
             window_->set_title("raystack view: " + options_.scene.filename().string() + ", " + std::to_string(title_spp_) + " spp");
         }
     }
@@ -398,19 +445,21 @@ int Viewer::run()
         err_ << "raystack: error: the Vulkan validation layers reported " << context_->validation_messages() << " message(s)\n";
         return 1;
     }
-    return 0;
+    return options_.quit_at_spp && screenshot_failed_ ? 1 : 0;
 }
 
 void Viewer::update_stats(Clock::time_point now)
 {
     if (seconds_between(stats_time_, now) < 0.5)
         return;
+    // Rays over the wall time of the dispatches that traced them: each dispatch is waited for, so this is
+    // the device's rate including submission overhead (lavapipe's timestamps do not always bracket the
+    // work they surround).
     RenderCounts counts = renderer_->counts();
-    double gpu = renderer_->gpu_seconds();
-    if (counts.rays >= stats_rays_ && gpu > stats_gpu_seconds_)
-        mrays_per_second_ = double(counts.rays - stats_rays_) / (gpu - stats_gpu_seconds_) * 1e-6;
+    if (counts.rays > stats_rays_ && sample_seconds_ > stats_sample_seconds_)
+        mrays_per_second_ = double(counts.rays - stats_rays_) / (sample_seconds_ - stats_sample_seconds_) * 1e-6;
     stats_rays_ = counts.rays;
-    stats_gpu_seconds_ = gpu;
+    stats_sample_seconds_ = sample_seconds_;
     stats_time_ = now;
 }
 
@@ -466,9 +515,16 @@ void Viewer::screenshot()
     // A pass split across frames is finished first, so that every pixel holds samples_done() samples.
     renderer_->add_samples(0);
     Image mean = renderer_->mean();
-    ScreenshotPaths p = save_screenshot(options_.screenshot_dir, options_.scene, applied_.integrator,
-                                        renderer_->samples_done(), mean, settings_.mapping);
-    out_ << "screenshot: " << p.png.string() << " " << p.exr.string() << std::endl;
+    // A failed write is said and the viewer goes on; with --quit-at-spp it makes the exit code 1.
+    try {
+        std::filesystem::create_directories(options_.screenshot_dir);
+        ScreenshotPaths p = save_screenshot(options_.screenshot_dir, options_.scene, applied_.integrator,
+                                            renderer_->samples_done(), mean, settings_.mapping);
+        out_ << "screenshot: " << p.png.string() << " " << p.exr.string() << std::endl;
+    } catch (const std::exception& e) {
+        err_ << "raystack: error: screenshot: " << e.what() << "\n";
+        screenshot_failed_ = true;
+    }
 }
 
 void Viewer::print_camera()
@@ -483,8 +539,8 @@ void Viewer::print_camera()
 int run_viewer(const ViewerOptions& options, std::ostream& out, std::ostream& err)
 {
     try {
-        if (!is_integrator(options.integrator))
-            throw GpuError("unknown integrator '" + options.integrator + "'");
+        if (options.integrator && !is_integrator(*options.integrator))
+            throw GpuError("unknown integrator '" + *options.integrator + "'");
         if (!parse_tone_curve(options.tonemap))
             throw ImageError("unknown tone curve '" + options.tonemap + "'");
         Viewer viewer(options, out, err);

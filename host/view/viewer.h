@@ -13,12 +13,14 @@
 
 namespace rs {
 
+// Options left unset take the scene file's render settings (Scene::render), as `raystack render` does,
+// else the defaults noted.
 struct ViewerOptions {
     std::filesystem::path scene;
     std::optional<std::uint32_t> width;  // the window's size; the missing side from the camera's aspect
     std::optional<std::uint32_t> height;
-    std::string integrator = "raycast";
-    std::uint32_t seed = 0;
+    std::optional<std::string> integrator; // default raycast
+    std::optional<std::uint32_t> seed;     // default 0
     std::optional<std::uint32_t> device;
     bool validate = false;
     std::optional<std::uint32_t> max_depth; // default: TracingOptions's

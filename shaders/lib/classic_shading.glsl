@@ -18,7 +18,8 @@ struct ClassicColors {
 
 // ka and kd at the hit after the checkerboard (material.h): cubic cells of side checker.w in world space;
 // the point is taken a hair inside the surface (against its front normal) so that a face lying on a cell
-// boundary gets one colour, not noise. In odd cells kd becomes the checker colour and ka follows it.
+// boundary gets one colour, not noise. In odd cells kd becomes the checker colour c, and ka becomes c times
+// ka's luminance over kd's, so that the cells keep their ratio of ambient to diffuse light.
 ClassicColors classic_colors(Material m, Surface s)
 {
     ClassicColors c;
@@ -29,9 +30,10 @@ ClassicColors classic_colors(Material m, Surface s)
         vec3 front = s.front_face ? s.geometric_normal : -s.geometric_normal;
         vec3 index = floor((s.position - front * (1e-4 * cell)) / cell);
         if (((int(index.x) + int(index.y) + int(index.z)) & 1) != 0) {
-            vec3 ratio = vec3(c.kd.r > 0.0 ? m.checker.r / c.kd.r : 1.0, c.kd.g > 0.0 ? m.checker.g / c.kd.g : 1.0,
-                              c.kd.b > 0.0 ? m.checker.b / c.kd.b : 1.0);
-            c.ka *= ratio;
+            const vec3 y = vec3(0.2126, 0.7152, 0.0722);
+            float kd_luminance = dot(c.kd, y);
+            if (kd_luminance > 0.0)
+                c.ka = m.checker.rgb * (dot(c.ka, y) / kd_luminance);
             c.kd = m.checker.rgb;
         }
     }

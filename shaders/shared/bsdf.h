@@ -76,6 +76,7 @@ struct Bsdf {
     float eta;           // volume: the index on the side opposite wo over the index on wo's side; thin: ior
     bool thin;           // transmission does not bend light
     bool is_smooth;      // alpha below RS_BSDF_SMOOTH_ALPHA: the microfacet lobes are deltas
+    bool is_lambert;     // no metal, no transmission, no specular layer: exactly base_color / pi
 };
 
 // front_face: wo is on the side the geometric normal points to (outside, for a volume).
@@ -98,6 +99,7 @@ RS_FN Bsdf make_bsdf(Material m, bool front_face)
         b.thin = true;
     b.eta = (b.thin || front_face) ? ior : 1.0f / ior;
     b.is_smooth = b.alpha < RS_BSDF_SMOOTH_ALPHA;
+    b.is_lambert = b.metallic == 0.0f && b.transmission == 0.0f && b.specular == 0.0f;
     return b;
 }
 
@@ -159,6 +161,12 @@ RS_FN float bsdf_diffuse_probability(Bsdf b, float cos_o)
     return diffuse + microfacet > 0.0f ? diffuse / (diffuse + microfacet) : 0.0f;
 }
 
+// Whether the material reflects and transmits nothing at all (an emitter's black base, say).
+RS_FN bool bsdf_is_black(Bsdf b)
+{
+    return b.metallic == 0.0f && b.specular == 0.0f && bsdf_max_component(b.base_color) == 0.0f;
+}
+
 // Whether any lobe is not a delta, i.e. whether light sampling can reach the BSDF at all.
 RS_FN bool bsdf_has_non_delta(Bsdf b)
 {
@@ -194,19 +202,32 @@ RS_FN bool bsdf_transmission_normal(Bsdf b, vec3 wo, vec3 wi, RS_OUT(vec3) h)
     return dot(wo, h) > 0.0f && dot(wi, h) < 0.0f;
 }
 
-// f(wo, wi) |cos theta_i| over the non-delta lobes, per RGB channel.
-RS_FN vec3 bsdf_eval(Bsdf b, vec3 wo, vec3 wi)
+// f(wo, wi) |cos theta_i| over the non-delta lobes, per RGB channel, and in pdf the density per steradian
+// with which bsdf_sample draws wi (the same terms, computed once for both).
+RS_FN vec3 bsdf_eval_pdf(Bsdf b, vec3 wo, vec3 wi, RS_OUT(float) pdf)
 {
+    pdf = 0.0f;
     bsdf_orient(b, wo, wi);
     if (wo.z <= 0.0f || wi.z == 0.0f)
         return vec3(0.0f);
+    if (b.is_lambert) {
+        if (wi.z < 0.0f)
+            return vec3(0.0f);
+        pdf = cosine_hemisphere_pdf(wi.z);
+        return b.base_color * (RS_INV_PI * wi.z);
+    }
+    float p_diffuse = bsdf_diffuse_probability(b, wo.z);
     if (wi.z > 0.0f) {
         vec3 h = normalize(wo + wi);
         float cos_h = dot(wo, h);
         vec3 f = bsdf_diffuse(b, cos_h) * wi.z;
+        pdf = p_diffuse * cosine_hemisphere_pdf(wi.z);
         if (!b.is_smooth) {
             MicrofacetWeights w = bsdf_microfacet_weights(b, cos_h);
-            f += w.reflect * (ggx_d(b.alpha, h) * ggx_g2(b.alpha, wo, wi) / (4.0f * wo.z));
+            float d = ggx_d(b.alpha, h);
+            f += w.reflect * (d * ggx_g2(b.alpha, wo, wi) / (4.0f * wo.z));
+            // The visible-normal density G1(wo) (wo.h) D / wo.z, times |d h / d wi| = 1 / (4 wo.h).
+            pdf += (1.0f - p_diffuse) * w.reflect_probability * ggx_g1(b.alpha, wo) * d / (4.0f * wo.z);
         }
         return f;
     }
@@ -217,46 +238,30 @@ RS_FN vec3 bsdf_eval(Bsdf b, vec3 wo, vec3 wi)
         return vec3(0.0f);
     float cos_h = dot(wo, h);
     MicrofacetWeights w = bsdf_microfacet_weights(b, cos_h);
+    float d = ggx_d(b.alpha, h);
+    float p_h = (1.0f - p_diffuse) * (1.0f - w.reflect_probability) * ggx_visible_normal_pdf(b.alpha, wo, h);
     if (b.thin) {
         vec3 wm = vec3(wi.x, wi.y, -wi.z);
-        return w.transmit * (ggx_d(b.alpha, h) * ggx_g2(b.alpha, wo, wm) / (4.0f * wo.z));
+        pdf = p_h / (4.0f * cos_h);
+        return w.transmit * (d * ggx_g2(b.alpha, wo, wm) / (4.0f * wo.z));
     }
+    // Walter et al. 2007, eq. 21 (times |cos theta_i|), and |d h / d wi| for refraction, eq. 17.
     float denom = cos_h + b.eta * dot(wi, h);
-    return w.transmit *
-           (ggx_d(b.alpha, h) * ggx_g2(b.alpha, wo, wi) * abs(dot(wi, h)) * cos_h / (wo.z * denom * denom));
+    pdf = p_h * b.eta * b.eta * abs(dot(wi, h)) / (denom * denom);
+    return w.transmit * (d * ggx_g2(b.alpha, wo, wi) * abs(dot(wi, h)) * cos_h / (wo.z * denom * denom));
 }
 
-// The density per steradian with which bsdf_sample draws wi, over its non-delta lobes.
+RS_FN vec3 bsdf_eval(Bsdf b, vec3 wo, vec3 wi)
+{
+    float pdf;
+    return bsdf_eval_pdf(b, wo, wi, pdf);
+}
+
 RS_FN float bsdf_pdf(Bsdf b, vec3 wo, vec3 wi)
 {
-    bsdf_orient(b, wo, wi);
-    if (wo.z <= 0.0f || wi.z == 0.0f)
-        return 0.0f;
-    float p_diffuse = bsdf_diffuse_probability(b, wo.z);
-    if (wi.z > 0.0f) {
-        float pdf = p_diffuse * cosine_hemisphere_pdf(wi.z);
-        if (!b.is_smooth) {
-            vec3 h = normalize(wo + wi);
-            float cos_h = dot(wo, h);
-            MicrofacetWeights w = bsdf_microfacet_weights(b, cos_h);
-            pdf += (1.0f - p_diffuse) * w.reflect_probability * ggx_visible_normal_pdf(b.alpha, wo, h) /
-                   (4.0f * cos_h);
-        }
-        return pdf;
-    }
-    if (b.is_smooth || b.transmission == 0.0f || b.metallic == 1.0f)
-        return 0.0f;
-    vec3 h;
-    if (!bsdf_transmission_normal(b, wo, wi, h))
-        return 0.0f;
-    float cos_h = dot(wo, h);
-    MicrofacetWeights w = bsdf_microfacet_weights(b, cos_h);
-    float p_h = (1.0f - p_diffuse) * (1.0f - w.reflect_probability) * ggx_visible_normal_pdf(b.alpha, wo, h);
-    if (b.thin)
-        return p_h / (4.0f * cos_h);
-    // |d h / d wi| for refraction (Walter et al. 2007, eq. 17).
-    float denom = cos_h + b.eta * dot(wi, h);
-    return p_h * b.eta * b.eta * abs(dot(wi, h)) / (denom * denom);
+    float pdf;
+    bsdf_eval_pdf(b, wo, wi, pdf);
+    return pdf;
 }
 
 struct BsdfSample {
@@ -286,7 +291,7 @@ RS_FN bool bsdf_sample(Bsdf b, vec3 wo_world_side, vec3 u, RS_OUT(BsdfSample) s)
     }
     if (wo.z <= 0.0f)
         return false;
-    float p_diffuse = bsdf_diffuse_probability(b, wo.z);
+    float p_diffuse = b.is_lambert ? 1.0f : bsdf_diffuse_probability(b, wo.z);
     vec3 wi;
     if (u.x < p_diffuse) {
         wi = sample_cosine_hemisphere(vec2(u.y, u.z));
@@ -327,10 +332,10 @@ RS_FN bool bsdf_sample(Bsdf b, vec3 wo_world_side, vec3 u, RS_OUT(BsdfSample) s)
         }
     }
     if (!s.delta) {
-        s.pdf = bsdf_pdf(b, wo, wi);
+        vec3 f = bsdf_eval_pdf(b, wo, wi, s.pdf);
         if (!(s.pdf > 0.0f))
             return false;
-        s.weight = bsdf_eval(b, wo, wi) / s.pdf;
+        s.weight = f / s.pdf;
     }
     s.wi = wi * side;
     return true;

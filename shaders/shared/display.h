@@ -22,16 +22,11 @@ RS_CONST(uint, RS_DISPLAY_BINDING_COUNT, 2u);
 
 RS_CONST(uint, RS_DISPLAY_WORKGROUP_SIZE, 16u); // 16x16 invocations, one per window pixel
 
-// The tone curves of host/image/tonemap.h, in the same order as rs::ToneCurve.
-RS_CONST(uint, RS_TONE_CLAMP, 0u);
-RS_CONST(uint, RS_TONE_REINHARD, 1u);
-RS_CONST(uint, RS_TONE_ACES, 2u);
-
 RS_CONST(uint, RS_DISPLAY_BGRA, 1u); // the window's pixels are B, G, R, A in memory (else R, G, B, A)
 
 // Push constants of one display dispatch.
 struct DisplayParams {
-    uvec4 source; // x, y: render image width and height; z: RS_TONE_*; w: RS_DISPLAY_* flags
+    uvec4 source; // x, y: render image width and height; z: RS_TONE_* (shared/tone_curves.h); w: RS_DISPLAY_* flags
     uvec4 target; // x, y: window width and height in pixels; z, w unused
     vec4 tone;    // x: exposure scale, 2^stops; y, z, w unused
 };

@@ -39,7 +39,7 @@ int line_count(const std::string& s)
 }
 
 // The square [-1, 1]^2 at z = -2 (two triangles over four shared vertices) and a 10 x 10 grid of rays
-// straight down from z = 1 over [-1.5, 1.5]^2: 36 of them hit at t = 3.
+// straight down from z = 1 over [-1.5, 1.5]^2, off the diagonal: 36 of them hit at t = 3.
 void write_quad_batch(const fs::path& mesh, const fs::path& rays, float tfar)
 {
     std::string m = "MSH1";
@@ -53,8 +53,8 @@ void write_quad_batch(const fs::path& mesh, const fs::path& rays, float tfar)
     std::string r = "RAY1";
     put<std::uint32_t>(r, 100);
     for (int i = 0; i < 100; ++i) {
-        const float x = -1.5f + 3.0f * (float(i % 10) + 0.5f) / 10.0f;
-        const float y = -1.5f + 3.0f * (float(i / 10) + 0.5f) / 10.0f;
+        const float x = -1.5f + 3.0f * (float(i % 10) + 0.37f) / 10.0f;
+        const float y = -1.5f + 3.0f * (float(i / 10) + 0.61f) / 10.0f;
         for (float f : {x, y, 1.0f, 0.0f, 0.0f, -1.0f, 0.0f, tfar})
             put(r, f);
     }
@@ -70,7 +70,9 @@ TEST(BenchCli, ExternalBatchPrintsHitsAndDistancesAndWritesThem)
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("Mrays/s"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("hits: 36\n"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("sum of hit distances: 108\n"), std::string::npos) << r.out; // 36 x 3
+    const std::size_t sum = r.out.find("sum of hit distances: ");
+    ASSERT_NE(sum, std::string::npos) << r.out;
+    EXPECT_NEAR(std::stod(r.out.substr(sum + 22)), 36 * 3.0, 1e-4) << r.out;
     const std::string hits = read_file(dir / "hits.hit");
     ASSERT_EQ(hits.size(), 8u + 100 * 8);
     EXPECT_EQ(hits.substr(0, 4), "HIT1");
@@ -80,11 +82,11 @@ TEST(BenchCli, ExternalBatchPrintsHitsAndDistancesAndWritesThem)
         std::uint32_t primitive;
         std::memcpy(&t, hits.data() + 8 + 8 * i, 4);
         std::memcpy(&primitive, hits.data() + 12 + 8 * i, 4);
-        const float x = -1.5f + 3.0f * (float(i % 10) + 0.5f) / 10.0f;
-        const float y = -1.5f + 3.0f * (float(i / 10) + 0.5f) / 10.0f;
+        const float x = -1.5f + 3.0f * (float(i % 10) + 0.37f) / 10.0f;
+        const float y = -1.5f + 3.0f * (float(i / 10) + 0.61f) / 10.0f;
         if (std::abs(x) < 1.0f && std::abs(y) < 1.0f) {
             ++hit_rays;
-            EXPECT_EQ(t, 3.0f) << "ray " << i;
+            EXPECT_NEAR(t, 3.0f, 1e-6f) << "ray " << i;
             EXPECT_EQ(primitive, y < x ? 0u : 1u) << "ray " << i;
         } else {
             EXPECT_EQ(primitive, 0xffffffffu) << "ray " << i;

@@ -93,8 +93,9 @@ TEST_F(BenchTraceGpu, QuadHitsAtTheAnalyticDistance)
     const std::vector<gpu::TraceHit> blocked = tracer.hits();
     for (std::size_t i = 0; i < rays.size(); ++i) {
         EXPECT_EQ(blocked[i].primitive != gpu::RS_TRACE_MISS, hits[i].primitive != gpu::RS_TRACE_MISS) << "ray " << i;
-        if (blocked[i].primitive != gpu::RS_TRACE_MISS)
+        if (blocked[i].primitive != gpu::RS_TRACE_MISS) {
             EXPECT_EQ(blocked[i].t, rays[i].t_max);
+        }
     }
 }
 

@@ -65,6 +65,18 @@ TEST_F(ProgressiveRenderer, PassesSplitAcrossCallsEqualWholePasses)
     expect_identical(r.mean(), whole(w, h, 6));
 }
 
+TEST_F(ProgressiveRenderer, SmallTilesSplitAPassFinerWithTheSameImage)
+{
+    Renderer r(context, packed, "raycast", frame(40, 24));
+    auto past = std::chrono::steady_clock::time_point::min();
+    int calls = 1;
+    while (!r.add_samples_until(2, past, 16)) // 3 x 2 tiles of 16 pixels a side
+        ++calls;
+    EXPECT_EQ(calls, 6);
+    EXPECT_EQ(r.samples_done(), 2u);
+    expect_identical(r.mean(), whole(40, 24, 2));
+}
+
 TEST_F(ProgressiveRenderer, RestartTakesANewImageSize)
 {
     Renderer r(context, packed, "raycast", frame(24, 16));

@@ -200,13 +200,18 @@ TEST(BenchAgreement, ClassifiesTiesEdgesAndRealDisagreements)
     EXPECT_EQ(a.agree, 2u);
     EXPECT_EQ(a.ties, 1u);
     EXPECT_EQ(a.edges, 1u);
+    EXPECT_EQ(a.ends, 0u);
     EXPECT_EQ(a.other, 1u);
     EXPECT_FALSE(a.acceptable());
     // Any-hit results carry no primitive: the blocker named by the caller decides edge or other.
     const std::vector<gpu::TraceHit> blocked = {{kInf, gpu::RS_TRACE_MISS}};
     const std::vector<gpu::TraceHit> free = {{1, 0}};
-    EXPECT_EQ(compare_hits({&rays[2], 1}, blocked, free, positions, true, [](std::size_t) { return 0u; }).edges, 1u);
-    EXPECT_EQ(compare_hits({&rays[0], 1}, blocked, free, positions, true, [](std::size_t) { return 0u; }).other, 1u);
+    auto triangle0 = [](std::size_t) { return std::vector<gpu::TraceHit>{{1.0f, 0u}}; };
+    EXPECT_EQ(compare_hits({&rays[2], 1}, blocked, free, positions, true, triangle0).edges, 1u);
+    EXPECT_EQ(compare_hits({&rays[0], 1}, blocked, free, positions, true, triangle0).other, 1u);
+    // A blocker at the very end of the ray's interval: open there for one tracer, closed for the other.
+    const gpu::TraceRay ending{{0.2f, 0.2f, 1}, 0, down, 1.0f};
+    EXPECT_EQ(compare_hits({&ending, 1}, blocked, free, positions, true, triangle0).ends, 1u);
     EXPECT_TRUE(compare_hits({&rays[0], 1}, free, free, positions, true).acceptable());
 }
 

@@ -1,10 +1,14 @@
 // The viewer's camera motions against their geometric definitions, and the JSON it prints.
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "scene/scene_loader.h"
 #include "support/test_scenes.h"
+#include "support/test_support.h"
 #include "view/refinement.h"
 #include "view/view_camera.h"
 
@@ -116,10 +120,27 @@ TEST(ViewCamera, PrintsTheSceneFormatsCameraObject)
     EXPECT_EQ(c.at("position"), nlohmann::json({1.5, -2.0, 3.25}));
     EXPECT_EQ(c.at("look_at"), nlohmann::json({0.0, 0.5, 0.0}));
     EXPECT_EQ(c.at("up"), nlohmann::json({0.0, 1.0, 0.0}));
-    EXPECT_NEAR(c.at("yfov_degrees").get<double>(), 39.6, 1e-4);
+    EXPECT_NEAR(c.at("fov").get<double>(), 39.6, 1e-4);
     nlohmann::json lens = nlohmann::json::parse(camera_json(v, 0.05f, 2.5f)).at("camera");
-    EXPECT_NEAR(lens.at("aperture_radius").get<double>(), 0.05, 1e-7);
+    EXPECT_NEAR(lens.at("aperture").get<double>(), 0.05, 1e-7);
     EXPECT_NEAR(lens.at("focus_distance").get<double>(), 2.5, 1e-7);
+}
+
+TEST(ViewCamera, ThePrintedCameraLoadsAsTheSameCamera)
+{
+    // The line C prints is itself a scene file of the native format; its loader gives back the camera.
+    ViewCamera v{glm::vec3(1.5f, 2.0f, 3.25f), glm::vec3(0.0f, 0.5f, -1.0f), glm::vec3(0, 1, 0), glm::radians(39.6f)};
+    std::filesystem::path file = test::scratch_dir() / "camera.json";
+    std::ofstream(file) << camera_json(v, 0.05f, 2.5f) << "\n";
+    std::ostringstream notes;
+    Scene scene = load_scene(file, notes);
+    ASSERT_TRUE(scene.camera);
+    Camera expected = to_camera(v);
+    for (int c = 0; c < 4; ++c)
+        expect_near(glm::vec3(scene.camera->camera_to_world[c]), glm::vec3(expected.camera_to_world[c]), 1e-5f, "column");
+    EXPECT_NEAR(scene.camera->yfov, v.yfov, 1e-6f);
+    EXPECT_NEAR(scene.camera->aperture_radius, 0.05f, 1e-7f);
+    EXPECT_NEAR(scene.camera->focus_distance, 2.5f, 1e-6f);
 }
 
 TEST(Refinement, FullResolutionWhenStillAndAPassInHalfTheBudgetWhileMoving)
@@ -139,6 +160,11 @@ TEST(Refinement, FullResolutionWhenStillAndAPassInHalfTheBudgetWhileMoving)
     Refinement slow(0.030);
     slow.record_pass(100.0, 1);
     EXPECT_EQ(slow.scale(true, window, 1), Refinement::max_scale);
+    // Tiles: 64 until measured; then what half the budget holds, in multiples of 16, within [16, max].
+    EXPECT_EQ(Refinement(0.030).tile(1, 256), 64u);
+    EXPECT_EQ(r.tile(1, 256), 208u) << "sqrt(15 ms / 0.324 us) = 215 pixels a side";
+    EXPECT_EQ(fast.tile(1, 256), 256u);
+    EXPECT_EQ(slow.tile(1, 256), 16u);
     EXPECT_EQ(Refinement::render_size(glm::uvec2(101, 50), 4), glm::uvec2(26, 13));
     EXPECT_EQ(Refinement::render_size(glm::uvec2(3, 2), 16), glm::uvec2(1, 1));
 }

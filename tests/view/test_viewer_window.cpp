@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "image/image_io.h"
+#include "render/integrators.h"
 #include "support/test_support.h"
 #include "view/x_session.h"
 
@@ -75,42 +76,49 @@ auto spp_at_least(long n)
 
 TEST_F(ViewerWindow, AfterNFramesOfOneSampleTheAccumulationEqualsTheHeadlessRender)
 {
-    const int n = 6;
-    auto viewer = start_viewer({"--width", "64", "--height", "48", "--seed", "7", "--quit-at-spp", std::to_string(n),
-                                "--no-overlay", "--vsync", "off"});
-    ASSERT_EQ(viewer->wait(60s), 0) << viewer->err();
-    EXPECT_EQ(viewer->err().find("validation"), std::string::npos) << viewer->err();
-    // One sample per frame: frame k shows k samples per pixel, and nothing restarted the accumulation.
-    std::vector<std::string> frames;
-    for (const std::string& l : viewer->lines())
-        if (l.rfind("frame=", 0) == 0)
-            frames.push_back(l);
-    ASSERT_EQ(frames.size(), std::size_t(n)) << "one frame per sample";
-    for (int k = 1; k <= n; ++k) {
-        EXPECT_EQ(frame_number(frames[k - 1], "frame"), k);
-        EXPECT_EQ(frame_number(frames[k - 1], "spp"), k) << frames[k - 1];
-        EXPECT_EQ(frame_number(frames[k - 1], "restarts"), 0) << frames[k - 1];
-    }
-    fs::path shot = dir_ / ("cornell-box-raycast-" + std::to_string(n) + "spp.exr");
-    ASSERT_TRUE(fs::exists(shot));
-    ASSERT_TRUE(fs::exists(dir_ / ("cornell-box-raycast-" + std::to_string(n) + "spp.png")));
+    const int n = 4;
+    for (const IntegratorInfo& integrator : integrators()) {
+        SCOPED_TRACE(integrator.name);
+        // A budget no frame reaches on a busy machine: each frame adds its whole pass of one sample.
+        auto viewer = start_viewer({"--integrator", integrator.name, "--width", "64", "--height", "48", "--seed", "7",
+                                    "--quit-at-spp", std::to_string(n), "--no-overlay", "--vsync", "off",
+                                    "--frame-budget-ms", "1000"});
+        ASSERT_EQ(viewer->wait(60s), 0) << viewer->err();
+        EXPECT_EQ(viewer->err().find("validation"), std::string::npos) << viewer->err();
+        // One sample per frame: frame k shows k samples per pixel, and nothing restarted the accumulation.
+        std::vector<std::string> frames;
+        for (const std::string& l : viewer->lines())
+            if (l.rfind("frame=", 0) == 0)
+                frames.push_back(l);
+        ASSERT_EQ(frames.size(), std::size_t(n)) << "one frame per sample";
+        for (int k = 1; k <= n; ++k) {
+            EXPECT_EQ(frame_number(frames[k - 1], "frame"), k);
+            EXPECT_EQ(frame_number(frames[k - 1], "spp"), k) << frames[k - 1];
+            EXPECT_EQ(frame_number(frames[k - 1], "restarts"), 0) << frames[k - 1];
+        }
+        std::string name = "cornell-box-" + integrator.name + "-" + std::to_string(n) + "spp";
+        ASSERT_TRUE(fs::exists(dir_ / (name + ".exr")));
+        ASSERT_TRUE(fs::exists(dir_ / (name + ".png")));
 
-    auto render = test::run_raystack({"render", cornell_box(), "--width", "64", "--height", "48", "--seed", "7", "--spp",
-                                      std::to_string(n), "--validate", "-o", (dir_ / "headless.exr").string()});
-    ASSERT_EQ(render.exit_code, 0) << render.err;
-    Image a = read_image(shot);
-    Image b = read_image(dir_ / "headless.exr");
-    ASSERT_EQ(a.width, b.width);
-    ASSERT_EQ(a.height, b.height);
-    // Same samples, added in the same order onto the same sums: bit for bit.
-    std::size_t different = 0;
-    double sum = 0.0;
-    for (std::size_t i = 0; i < a.pixels.size(); ++i) {
-        different += a.pixels[i] != b.pixels[i];
-        sum += a.pixels[i].x + a.pixels[i].y + a.pixels[i].z;
+        fs::path headless = dir_ / (integrator.name + "-headless.exr");
+        auto render = test::run_raystack({"render", cornell_box(), "--integrator", integrator.name, "--width", "64",
+                                          "--height", "48", "--seed", "7", "--spp", std::to_string(n), "--validate", "-o",
+                                          headless.string()});
+        ASSERT_EQ(render.exit_code, 0) << render.err;
+        Image a = read_image(dir_ / (name + ".exr"));
+        Image b = read_image(headless);
+        ASSERT_EQ(a.width, b.width);
+        ASSERT_EQ(a.height, b.height);
+        // Same scene completion, samples and order of additions onto the same sums: bit for bit.
+        std::size_t different = 0;
+        double sum = 0.0;
+        for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+            different += a.pixels[i] != b.pixels[i];
+            sum += a.pixels[i].x + a.pixels[i].y + a.pixels[i].z;
+        }
+        EXPECT_EQ(different, 0u);
+        EXPECT_GT(sum, 0.0) << "the image is black";
     }
-    EXPECT_EQ(different, 0u);
-    EXPECT_GT(sum, 0.0) << "the image is black";
 }
 
 TEST_F(ViewerWindow, AMouseDragRestartsTheAccumulationAndChangesTheImage)
@@ -150,7 +158,7 @@ TEST_F(ViewerWindow, AMouseDragRestartsTheAccumulationAndChangesTheImage)
     EXPECT_EQ(camera.size(), 4u) << *json_line;
     for (const char* key : {"position", "look_at", "up"})
         EXPECT_EQ(camera.at(key).size(), 3u) << key;
-    EXPECT_GT(camera.at("yfov_degrees").get<double>(), 1.0);
+    EXPECT_GT(camera.at("fov").get<double>(), 1.0);
 
     ASSERT_EQ(xdotool({"key", "--window", window, "Escape"}).exit_code, 0);
     EXPECT_EQ(viewer->wait(20s), 0) << viewer->err();

@@ -196,7 +196,9 @@ Xvfb::Xvfb()
         waitpid(pid_, nullptr, 0);
         throw std::runtime_error("Xvfb did not start");
     }
-    display_ = ":" + number.substr(0, number.find('\n'));
+    number.resize(number.find('\n'));
+    number.insert(number.begin(), ':');
+    display_ = std::move(number);
 }
 
 Xvfb::~Xvfb()
