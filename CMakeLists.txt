@@ -39,7 +39,7 @@ function(raystack_library name folder)
     target_link_libraries(${name} PUBLIC glm::glm ${ARGN})
 endfunction()
 
-raystack_library(rs_scene scene TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+raystack_library(rs_scene scene TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json PkgConfig::STB)
 raystack_library(rs_bvh bvh Threads::Threads)
 raystack_library(rs_image image tinyexr::tinyexr PkgConfig::STB)
 raystack_library(rs_gpu gpu Vulkan::Vulkan rs_shaders)

@@ -16,6 +16,7 @@
 
 #include "lib/next_event.glsl"
 #include "lib/surface.glsl"
+#include "lib/textures.glsl"
 #include "shared/bsdf.h"
 #include "shared/random.h"
 #include "shared/sampling.h"
@@ -54,7 +55,7 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
             break;
         }
         Surface s = surface_at(hit, direction);
-        Material m = materials[s.material];
+        Material m = material_at(s); // textures applied
         // Emission leaves the front face only, unless the material is double-sided (glTF 2.0, 3.9.5).
         if ((s.front_face || (m.flags.x & RS_MATERIAL_DOUBLE_SIDED) != 0u) && any(greaterThan(m.emission.rgb, vec3(0.0)))) {
             float w = full_weight ? 1.0

@@ -8,6 +8,7 @@
 
 #include "lib/lights.glsl"
 #include "lib/surface.glsl"
+#include "lib/textures.glsl"
 #include "shared/ray_offset.h"
 
 vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
@@ -17,7 +18,7 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
     if (!trace_closest(origin, direction, 0.0, 1.0 / 0.0, hit))
         return vec3(0.0);
     Surface s = surface_at(hit, direction);
-    Material m = materials[s.material];
+    Material m = material_at(s); // textures applied (lib/textures.glsl)
     vec3 v = -direction;
     vec3 L = (s.front_face || (m.flags.x & RS_MATERIAL_DOUBLE_SIDED) != 0u) ? m.emission.rgb : vec3(0.0);
     L += m.ambient.rgb * frame.ambient.rgb;

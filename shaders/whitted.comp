@@ -20,6 +20,7 @@
 #include "lib/phong_lobe.glsl"
 #include "lib/ray_stack.glsl"
 #include "lib/stratify.glsl"
+#include "lib/textures.glsl"
 #include "shared/optics.h"
 
 void count_dropped(uint n)
@@ -54,7 +55,7 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
             continue;
         }
         Surface s = surface_at(hit, ray.direction);
-        Material m = materials[s.material];
+        Material m = material_at(s); // textures applied
         L += ray.weight * local_term(s, m, classic_colors(m, s), ray.direction, rng, rays);
         if (ray.depth >= max_depth)
             continue;

@@ -142,6 +142,9 @@ int run_render(RenderOptions o)
             std::fprintf(stderr, "raystack: ray tree: max depth %u, min contribution %g, %llu branch(es) dropped from full "
                          "ray stacks\n", o.tracing.max_depth, double(o.tracing.min_contribution),
                          static_cast<unsigned long long>(counts.dropped_rays));
+        if (counts.truncated_invocations)
+            std::fprintf(stderr, "raystack: warning: the driver cut %u pixels' sample loops short (lavapipe's loop limit); "
+                         "the image lacks those samples\n", counts.truncated_invocations);
         if (counts.nonfinite_samples)
             std::fprintf(stderr, "raystack: warning: %u samples were NaN or infinite and were dropped\n",
                          counts.nonfinite_samples);

@@ -86,10 +86,16 @@ Agreement compare_hits(std::span<const gpu::TraceRay> rays, std::span<const gpu:
             continue;
         }
         const bool distance = same_distance(x.t, y.t, rays[i]);
+        auto at_end = [&](float t) {
+            return same_distance(t, rays[i].t_min, rays[i]) ||
+                   (std::isfinite(rays[i].t_max) && same_distance(t, rays[i].t_max, rays[i]));
+        };
         if (x.primitive == y.primitive && distance)
             ++a.agree;
         else if (distance)
             ++a.ties;
+        else if (at_end(x.t) || at_end(y.t)) // e.g. an origin on a surface: a hit at t ~ 0 for one of them
+            ++a.ends;
         else if (std::min(edge_closeness(rays[i], positions, x.primitive), edge_closeness(rays[i], positions, y.primitive)) < edge)
             ++a.edges;
         else

@@ -7,7 +7,7 @@
 //          distances, and the ray passes within a relative 1e-4 of an edge or vertex of a triangle involved
 //          (the two tests decide such rays by different arithmetic; Embree's default test is not
 //          watertight, so it can also let a ray slip between two triangles);
-//   ends:  one tracer hit and the other did not, at a distance within float tolerance of t_min or t_max
+//   ends:  a hit that only one tracer found, at a distance within float tolerance of t_min or t_max
 //          (raystack's interval is open, Embree's closed: a shadow ray that ends on a surface, or starts on
 //          one where two surfaces meet);
 //   other: none of these: a real disagreement.

@@ -18,6 +18,7 @@
 #include "bench/inner_loop.h"
 #include "bench/ray_batches.h"
 #include "bench/traced_scene.h"
+#include "bench/traversal_profile.h"
 #include "bvh/bvh_traversal.h"
 #include "gpu/vk_check.h"
 #include "gpu/vulkan_context.h"
@@ -363,7 +364,7 @@ void Suite::bench_scene(const BenchScene& scene)
         out_ << pad("embree1 1 thr", 24) << pad("embree1 " + std::to_string(threads_) + " thr", 24) << pad("embree8 1 thr", 24)
              << pad("embree8 " + std::to_string(threads_) + " thr", 24) << "gpu/embree1  gpu/embree8";
     out_ << "\n";
-    std::vector<std::string> agreement_lines;
+    std::vector<std::string> agreement_lines, profile_lines;
     std::unique_ptr<EmbreeTracer> robust_embree; // built when first needed
     for (const RayBatch& batch : batches) {
         BatchFigures f;
@@ -476,8 +477,18 @@ void Suite::bench_scene(const BenchScene& scene)
                      << fixed(f.gpu.median / std::max(f.embree8_all.median, 1e-12), 3) << "x";
         }
         out_ << "\n";
+        const TraversalProfile shape = profile_traversal(traced, batch.rays, batch.any_hit);
+        report_.add(with({{"kind", "traversal_profile"}, {"rays", batch.name}, {"nodes_per_ray", shape.nodes_per_ray},
+                          {"triangles_per_ray", shape.triangles_per_ray}, {"lockstep_efficiency_8", shape.efficiency8},
+                          {"lockstep_efficiency_32", shape.efficiency32}}));
+        profile_lines.push_back(batch.name + ": " + fixed(shape.nodes_per_ray, 1) + " nodes + " +
+                                fixed(shape.triangles_per_ray, 1) + " triangles per ray; lockstep efficiency " +
+                                fixed(100.0 * shape.efficiency8, 0) + "% over 8 lanes, " +
+                                fixed(100.0 * shape.efficiency32, 0) + "% over 32");
         summary.batches.push_back(f);
     }
+    for (const std::string& line : profile_lines)
+        out_ << "  work   " << line << "\n";
     for (const std::string& line : agreement_lines)
         out_ << "  check  " << line << "\n";
     summaries_.push_back(summary);

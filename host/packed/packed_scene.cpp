@@ -98,6 +98,7 @@ PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options)
             t.source = source;
             packed.triangles.push_back(t);
             packed.shading.push_back(gpu::TriangleShading{});
+            packed.texcoords.push_back(gpu::TriangleTexcoords{});
             Bounds b = shape_bounds(shape);
             packed.bounds.extend(b.min);
             packed.bounds.extend(b.max);
@@ -116,12 +117,15 @@ PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options)
         s.n1 = glm::vec4(soup.normals[3 * source + 1], 0.0f);
         s.n2 = glm::vec4(soup.normals[3 * source + 2], 0.0f);
         packed.shading.push_back(s);
+        auto uv = [&](int k) { return glm::vec4(soup.texcoords0[3 * source + k], soup.texcoords1[3 * source + k]); };
+        packed.texcoords.push_back(gpu::TriangleTexcoords{uv(0), uv(1), uv(2)});
         packed.bounds.extend(t.v0);
         packed.bounds.extend(t.v1);
         packed.bounds.extend(t.v2);
     }
     for (const Material& m : scene.materials)
         packed.materials.push_back(to_gpu_material(m));
+    packed.textures = pack_textures(scene, packed.materials);
     for (const Light& l : scene.lights)
         packed.lights.push_back(to_gpu_light(l));
     packed.emitters = build_emitters(packed.triangles, packed.materials);

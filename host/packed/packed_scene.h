@@ -7,6 +7,7 @@
 
 #include "bvh/bvh.h"
 #include "packed/environment_map.h"
+#include "packed/texture_packing.h"
 #include "packed/tracing_options.h"
 #include "scene/scene.h"
 #include "shared/layout.h"
@@ -19,6 +20,7 @@ struct PackedScene {
     std::vector<gpu::Triangle> triangles;       // leaf order: triangles[i] is primitive bvh.prim_order[i], which
                                                 // counts the flattened triangles, then Scene::shapes
     std::vector<gpu::TriangleShading> shading;  // same order
+    std::vector<gpu::TriangleTexcoords> texcoords; // same order (zeros for analytic shapes)
     std::vector<gpu::Material> materials;
     std::vector<gpu::Light> lights;
     std::vector<gpu::Emitter> emitters;         // emissive primitives, chosen in proportion to power
@@ -26,6 +28,7 @@ struct PackedScene {
     glm::vec3 environment{0.0f};                // Scene::environment.color
     float environment_rotation = 0.0f;          // Scene::environment.rotation_y, radians
     EnvironmentMap environment_map;             // Scene::environment.map_path read and packed; empty for none
+    PackedTextures textures;                    // texture records and texels, named by Material::textures
 };
 
 PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options = {});

@@ -1,7 +1,11 @@
 #include "reference/whitted_reference.h"
 
 #include <array>
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
 #include <vector>
 
 #include <glm/gtc/constants.hpp>
@@ -445,6 +449,8 @@ private:
 Image render_whitted_reference(const PackedScene& scene, const gpu::FrameParams& frame, std::uint32_t spp,
                                WhittedReferenceCounts* counts)
 {
+    if (frame.lens.x > 0.0f)
+        throw std::invalid_argument("render_whitted_reference: thin-lens cameras are not implemented");
     const std::uint32_t w = frame.image.x, h = frame.image.y;
     Image image(w, h);
     WhittedTracer tracer(scene, frame);

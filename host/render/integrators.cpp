@@ -10,12 +10,14 @@ namespace rs {
 const std::vector<IntegratorInfo>& integrators()
 {
     static const std::vector<IntegratorInfo> list = {
-        {"raycast", "ray casting (Appel 1968): nearest hit, Phong shading, one shadow ray per light"},
+        {"raycast", "ray casting (Appel 1968): nearest hit, Phong shading, one shadow ray per light", 1},
         {"whitted", "Whitted ray tracing (1980): the ray tree of mirror reflection and refraction, Fresnel, soft "
-                    "shadows from area lights, glossy reflection"},
+                    "shadows from area lights, glossy reflection",
+         // Ray-tree nodes a sample may visit: a glass-and-mirror tree to depth 5 (2^5 - 1) and change.
+         32},
         {"path", "Monte Carlo path tracing: glTF PBR materials, next-event estimation with MIS, environment "
                  "lighting, progressive",
-         true},
+         16},
     };
     return list;
 }
@@ -30,8 +32,9 @@ const IntegratorInfo& integrator_info(const std::string& name)
 
 std::uint32_t samples_per_dispatch(const std::string& integrator, const PackedScene& scene)
 {
-    constexpr std::uint64_t unlimited = 1u << 16, loop_limit = 65535, segments = 16;
-    if (!integrator_info(integrator).loop_limited)
+    constexpr std::uint64_t unlimited = 1u << 16, loop_limit = 65535;
+    const std::uint64_t segments = integrator_info(integrator).max_segments;
+    if (segments == 0)
         return unlimited;
     std::uint64_t per_ray = scene.bvh.nodes.size() + scene.triangles.size() + 1;
     std::uint64_t rays = 3 + scene.lights.size();

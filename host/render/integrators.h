@@ -17,14 +17,15 @@ struct IntegratorInfo {
     // the rest of a long sample loop silently; an integrator whose samples iterate a lot (path: up to 16
     // segments, each a BVH traversal) keeps its dispatches short. The renderer records a submission's
     // samples as several dispatches of at most samples_per_dispatch(), so it costs no extra submissions,
-    // but each dispatch costs lavapipe a wake-up of its threads.
-    bool loop_limited = false;
+    // but each dispatch costs lavapipe a wake-up of its threads. 0: not bounded here.
+    std::uint32_t max_segments = 0; // the most path segments (closest-hit rays in sequence) of one sample
 };
 
 // The most samples per pixel one dispatch of `integrator` should take on `scene`: all that a submission
-// holds, or for a loop-limited integrator as many as keep a sample's worst case (16 segments, each a
-// closest-hit and up to 2 + lights shadow rays that visit every node and triangle) under 65535 loop
-// iterations, but at least 4: rays in large scenes visit a small fraction of the tree.
+// holds, or for an integrator with max_segments as many as keep a sample's worst case (max_segments
+// segments, each a closest-hit and up to 2 + lights shadow rays that visit every node and triangle) under
+// 65535 loop iterations, but at least 4: rays in large scenes visit a small fraction of the tree. An
+// invocation cut short anyway is counted (RenderCounts::truncated_invocations).
 std::uint32_t samples_per_dispatch(const std::string& integrator, const PackedScene& scene);
 
 const std::vector<IntegratorInfo>& integrators();

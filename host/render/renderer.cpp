@@ -47,6 +47,9 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
       lights_(storage_buffer(context, scene.lights, "lights")),
       emitters_(storage_buffer(context, scene.emitters, "emitters")),
       environment_(storage_buffer(context, scene.environment_map.table, "environment map and its sampling tables")),
+      texture_records_(storage_buffer(context, scene.textures.records, "texture records")),
+      texels_(storage_buffer(context, scene.textures.texels, "textures (RGBA8 texels, docs/textures.md)")),
+      texcoords_(storage_buffer(context, scene.texcoords, "texture coordinates")),
       counters_(context, sizeof(gpu::RenderCounters),
                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                 Buffer::Memory::device),
@@ -66,6 +69,9 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
     pipeline_->bind_buffer(gpu::RS_BINDING_LIGHTS, lights_);
     pipeline_->bind_buffer(gpu::RS_BINDING_EMITTERS, emitters_);
     pipeline_->bind_buffer(gpu::RS_BINDING_ENVIRONMENT, environment_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_TEXTURES, texture_records_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_TEXELS, texels_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_TEXCOORDS, texcoords_);
     allocate_accumulation(frame);
     pipeline_->bind_buffer(gpu::RS_BINDING_COUNTERS, counters_);
     upload(context_, counters_, zeros(sizeof(gpu::RenderCounters)));
@@ -219,6 +225,7 @@ RenderCounts Renderer::counts() const
     RenderCounts r;
     r.rays = (std::uint64_t(c.rays.y) << 32) | c.rays.x;
     r.nonfinite_samples = c.nonfinite.x;
+    r.truncated_invocations = c.nonfinite.y;
     r.dropped_rays = (std::uint64_t(c.dropped.y) << 32) | c.dropped.x;
     return r;
 }

@@ -25,6 +25,7 @@ struct DeviceLimitError : std::runtime_error {
 struct RenderCounts {
     std::uint64_t rays = 0;
     std::uint32_t nonfinite_samples = 0;
+    std::uint32_t truncated_invocations = 0; // sample loops the driver cut short (RenderCounters::nonfinite.y)
     std::uint64_t dropped_rays = 0; // whitted: ray-tree branches dropped from a full ray stack
 };
 
@@ -72,6 +73,9 @@ private:
     Buffer lights_;
     Buffer emitters_;
     Buffer environment_;
+    Buffer texture_records_; // shared/texture_layout.h
+    Buffer texels_;
+    Buffer texcoords_;
     std::uint32_t max_samples_per_dispatch_ = 1u << 16; // samples_per_dispatch() (integrators.h)
     std::optional<Buffer> accumulation_; // reallocated by restart for a larger image
     Buffer counters_;

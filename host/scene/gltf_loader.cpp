@@ -19,15 +19,18 @@
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
+#include "scene/gltf_textures.h"
+
 namespace rs {
 namespace {
 
 // Extensions this loader understands. Of KHR_materials_volume only thicknessFactor > 0 is read: it marks a
 // transmissive mesh as a closed solid that refracts rather than an infinitely thin wall (the path tracer's
 // BSDF, shaders/shared/bsdf.h); its attenuation is not read.
-constexpr std::array<std::string_view, 6> supported_extensions = {
+constexpr std::array<std::string_view, 7> supported_extensions = {
     "KHR_lights_punctual",   "KHR_materials_emissive_strength", "KHR_materials_specular",
     "KHR_materials_ior",     "KHR_materials_transmission",      "KHR_materials_volume",
+    "KHR_texture_transform",
 };
 
 bool is_supported(std::string_view extension)
@@ -105,13 +108,6 @@ bool fits(std::size_t offset, std::size_t stride, std::size_t count, std::size_t
 
 bool finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
-// glTF images are not needed yet (textures come later). Accepting every image without decoding it also
-// keeps missing or corrupt image files from failing a load that needs only geometry and factors.
-bool ignore_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*)
-{
-    return true;
-}
-
 double number(const tinygltf::Value& object, const char* key, double fallback)
 {
     if (!object.IsObject() || !object.Has(key))
@@ -145,7 +141,7 @@ const tinygltf::Value* extension(const tinygltf::ExtensionMap& extensions, const
 class Loader {
 public:
     Loader(const tinygltf::Model& model, std::string file, std::ostream& warnings)
-        : model_(model), file_(std::move(file)), warnings_(warnings)
+        : model_(model), file_(std::move(file)), warnings_(warnings), textures_(model, file_, warnings, scene_.textures)
     {
     }
 
@@ -200,7 +196,7 @@ private:
                 warn("extension " + name + " is not supported; ignoring it");
     }
 
-    Material convert_material(const tinygltf::Material& m, std::size_t index) const
+    Material convert_material(const tinygltf::Material& m, std::size_t index)
     {
         Material r;
         r.name = m.name.empty() ? item("materials", index) : m.name;
@@ -228,6 +224,20 @@ private:
         if (const tinygltf::Value* e = extension(m.extensions, "KHR_materials_volume"))
             r.volume = number(*e, "thicknessFactor", 0.0) > 0.0;
         r.double_sided = m.doubleSided;
+        const std::string place = item("materials", index);
+        r.base_color_texture = textures_.reference(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
+                                                   pbr.baseColorTexture.extensions, true, 1.0f,
+                                                   place + ".pbrMetallicRoughness.baseColorTexture");
+        r.metallic_roughness_texture = textures_.reference(
+            pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord, pbr.metallicRoughnessTexture.extensions,
+            false, 1.0f, place + ".pbrMetallicRoughness.metallicRoughnessTexture");
+        r.normal_texture = textures_.reference(m.normalTexture.index, m.normalTexture.texCoord, m.normalTexture.extensions, false,
+                                               static_cast<float>(m.normalTexture.scale), place + ".normalTexture");
+        r.emissive_texture = textures_.reference(m.emissiveTexture.index, m.emissiveTexture.texCoord, m.emissiveTexture.extensions,
+                                                 true, 1.0f, place + ".emissiveTexture");
+        r.occlusion_texture = textures_.reference(m.occlusionTexture.index, m.occlusionTexture.texCoord,
+                                                  m.occlusionTexture.extensions, false,
+                                                  static_cast<float>(m.occlusionTexture.strength), place + ".occlusionTexture");
         return r;
     }
 
@@ -550,6 +560,35 @@ private:
         return r;
     }
 
+    // TEXCOORD_n (3.7.2.1): float, or normalized unsigned byte / short VEC2 (value / 255 or / 65535).
+    // Any other type is a warning and the mesh goes without this set (nullopt).
+    std::optional<std::vector<glm::vec2>> read_texcoords(int index, const std::string& place) const
+    {
+        check_index(index, model_.accessors.size(), "accessors", place);
+        auto i = static_cast<std::size_t>(index);
+        const tinygltf::Accessor& a = model_.accessors[i];
+        std::size_t component = a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT            ? 4
+                                : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
+                                : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE  ? 1
+                                                                                            : 0;
+        if (a.type != TINYGLTF_TYPE_VEC2 || component == 0 || (component < 4 && !a.normalized)) {
+            warn(place + " (" + item("accessors", i) + ") is " + component_name(a.componentType) + " " + type_name(a.type) +
+                 ", not float or normalized unsigned VEC2; ignoring it");
+            return std::nullopt;
+        }
+        std::vector<unsigned char> bytes = gather(i, 2 * component, true);
+        std::vector<glm::vec2> r(a.count);
+        for (std::size_t k = 0; k < a.count; ++k)
+            for (std::size_t c = 0; c < 2; ++c) {
+                const unsigned char* p = bytes.data() + (2 * k + c) * component;
+                if (component == 4)
+                    std::memcpy(&r[k][int(c)], p, 4);
+                else
+                    r[k][int(c)] = float(read_index(p, component)) / (component == 1 ? 255.0f : 65535.0f);
+            }
+        return r;
+    }
+
     std::vector<std::uint32_t> read_indices(int index, const std::string& place) const
     {
         check_index(index, model_.accessors.size(), "accessors", place);
@@ -651,6 +690,33 @@ private:
 
         std::uint32_t material = material_index(prim.material, place);
 
+        // Texture coordinate sets 0 and 1; a set the primitive lacks (or has unusable) reads as (0, 0), and a
+        // mesh keeps a set only when some primitive has it.
+        std::array<std::vector<glm::vec2>, 2> uv;
+        std::array<bool, 2> has_uv{false, false};
+        for (int set = 0; set < 2; ++set) {
+            const std::string name = "TEXCOORD_" + std::to_string(set);
+            auto it = prim.attributes.find(name);
+            if (it == prim.attributes.end())
+                continue;
+            std::optional<std::vector<glm::vec2>> t = read_texcoords(it->second, place + ".attributes." + name);
+            if (!t)
+                continue;
+            if (t->size() != nv)
+                fail(place, name + " has " + std::to_string(t->size()) + " elements but POSITION has " + std::to_string(nv));
+            uv[set] = std::move(*t);
+            has_uv[set] = true;
+        }
+        std::array<std::vector<glm::vec2>*, 2> mesh_uv{&mesh.texcoords0, &mesh.texcoords1};
+        for (int set = 0; set < 2; ++set)
+            if (has_uv[set] && mesh_uv[set]->size() < mesh.positions.size())
+                mesh_uv[set]->resize(mesh.positions.size(), glm::vec2(0.0f)); // earlier primitives without the set
+        auto push_uv = [&](std::size_t vertex) {
+            for (int set = 0; set < 2; ++set)
+                if (has_uv[set] || !mesh_uv[set]->empty())
+                    mesh_uv[set]->push_back(has_uv[set] ? uv[set][vertex] : glm::vec2(0.0f));
+        };
+
         std::optional<std::vector<glm::vec3>> normals;
         if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
             check_index(it->second, model_.accessors.size(), "accessors", place + ".attributes.NORMAL");
@@ -674,9 +740,10 @@ private:
                 float len = glm::length(face);
                 face = len > 0.0f && std::isfinite(len) ? face / len : glm::vec3(0.0f, 0.0f, 1.0f);
                 auto first = static_cast<std::uint32_t>(mesh.positions.size());
-                for (glm::vec3 p : {a, b, c}) {
-                    mesh.positions.push_back(p);
+                for (int k = 0; k < 3; ++k) {
+                    mesh.positions.push_back(positions[t[k]]);
                     mesh.normals.push_back(face);
+                    push_uv(t[k]);
                 }
                 mesh.triangles.emplace_back(first, first + 1, first + 2);
                 mesh.triangle_materials.push_back(material);
@@ -714,6 +781,7 @@ private:
             remap[i] = static_cast<std::uint32_t>(mesh.positions.size());
             mesh.positions.push_back(positions[i]);
             mesh.normals.push_back(nrm / len);
+            push_uv(i);
         }
         if (repaired > 0)
             warn(place + ": replacing " + std::to_string(repaired) + " zero or non-finite normal" + (repaired > 1 ? "s" : "") +
@@ -738,6 +806,7 @@ private:
     std::string file_;
     std::ostream& warnings_;
     Scene scene_;
+    GltfTextures textures_;
     std::vector<int> mesh_of_gltf_mesh_;
     bool needs_default_material_ = false;
     bool warned_skin_ = false;
@@ -840,7 +909,7 @@ Scene load_gltf(const std::filesystem::path& path, std::ostream& warnings)
     }
 
     tinygltf::TinyGLTF parser;
-    parser.SetImageLoader(&ignore_image, nullptr);
+    parser.SetImageLoader(&decode_gltf_image, nullptr);
     tinygltf::Model model;
     std::string error, warning;
     bool ok = binary ? parser.LoadBinaryFromFile(&model, &error, &warning, file)

@@ -15,7 +15,8 @@
 //    apart), loaded once however many nodes use it; each node use is one rs::Instance.
 //  * Materials (3.9): pbrMetallicRoughness factors, emissiveFactor, doubleSided, and the extensions
 //    KHR_materials_emissive_strength, _specular, _ior, _transmission; _volume is accepted and ignored.
-//    Textures are not read (images are not even decoded, so missing or broken images do not matter).
+//    Textures (3.8) and KHR_texture_transform: gltf_textures.h; a missing or undecodable image is a
+//    warning and its textures are dropped. TEXCOORD_0 and TEXCOORD_1 (float or normalized unsigned VEC2).
 //    Primitives without a material get the glTF default material (3.9.6), appended once at the end.
 //  * The first perspective camera met in a depth-first, children-in-order walk (3.10); orthographic
 //    cameras are ignored with a warning.

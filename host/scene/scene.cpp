@@ -58,6 +58,8 @@ TriangleSoup flatten(const Scene& scene)
     std::size_t n = scene.triangle_count();
     soup.positions.reserve(3 * n);
     soup.normals.reserve(3 * n);
+    soup.texcoords0.reserve(3 * n);
+    soup.texcoords1.reserve(3 * n);
     soup.materials.reserve(n);
     for (const Instance& inst : scene.instances) {
         const Mesh& mesh = scene.meshes[inst.mesh];
@@ -66,6 +68,8 @@ TriangleSoup flatten(const Scene& scene)
         glm::mat3 linear(inst.object_to_world);
         glm::mat3 normal_matrix = glm::inverseTranspose(linear);
         bool mirrored = glm::determinant(linear) < 0.0f;
+        const bool has_uv0 = mesh.texcoords0.size() == mesh.positions.size();
+        const bool has_uv1 = mesh.texcoords1.size() == mesh.positions.size();
         std::vector<glm::vec3> world_p(mesh.positions.size());
         std::vector<glm::vec3> world_n(mesh.positions.size());
         for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
@@ -81,6 +85,8 @@ TriangleSoup flatten(const Scene& scene)
             for (int k = 0; k < 3; ++k) {
                 soup.positions.push_back(world_p[tri[k]]);
                 soup.normals.push_back(world_n[tri[k]]);
+                soup.texcoords0.push_back(has_uv0 ? mesh.texcoords0[tri[k]] : glm::vec2(0.0f));
+                soup.texcoords1.push_back(has_uv1 ? mesh.texcoords1[tri[k]] : glm::vec2(0.0f));
             }
             soup.materials.push_back(mesh.triangle_materials[t]);
         }

@@ -36,6 +36,30 @@ struct Checker {
     float scale = 1.0f; // metres
 };
 
+// A decoded texture image with its sampler (glTF 3.8.4). Texels are RGBA8, rows top to bottom (texture
+// coordinate (0, 0) is the top-left corner), and linear: colour textures stored in sRGB (baseColor,
+// emissive) were decoded to linear before quantising (so one glTF texture used both as colour and as data
+// becomes two Textures).
+struct Texture {
+    enum class Wrap { repeat, clamp, mirror };
+    std::string name;
+    std::uint32_t width = 0;
+    std::uint32_t height = 0;
+    std::vector<std::uint8_t> rgba; // 4 bytes per texel
+    Wrap wrap_s = Wrap::repeat;
+    Wrap wrap_t = Wrap::repeat;
+    bool nearest = false;           // magFilter NEAREST; otherwise bilinear (no mip levels yet)
+};
+
+// A glTF textureInfo: a texture, the TEXCOORD set it reads and KHR_texture_transform.
+struct TextureRef {
+    std::int32_t texture = -1;  // index into Scene::textures; -1 for none
+    std::uint32_t texcoord = 0; // TEXCOORD_0 or TEXCOORD_1
+    glm::mat3 transform{1.0f};  // (s, t, 1) = transform * (u, v, 1): KHR_texture_transform's T * R * S
+    float scale = 1.0f;         // normalTexture.scale, occlusionTexture.strength
+    bool present() const { return texture >= 0; }
+};
+
 // A material in the parameters of glTF 2.0's pbrMetallicRoughness model and its extensions. Local shading
 // models derive their coefficients from it in one place (material.h).
 struct Material {
@@ -52,6 +76,11 @@ struct Material {
                                     // whose transmission refracts; otherwise a thin wall that does not bend light
     glm::vec3 emission{0.0f};       // emitted radiance: emissiveFactor x KHR_materials_emissive_strength
     bool double_sided = false;
+    TextureRef base_color_texture;         // sRGB; multiplies base_color and alpha
+    TextureRef metallic_roughness_texture; // linear; B multiplies metallic, G roughness
+    TextureRef normal_texture;             // linear tangent-space normal map, scale in TextureRef::scale
+    TextureRef emissive_texture;           // sRGB; multiplies emission
+    TextureRef occlusion_texture;          // linear, R; read but unused (a path tracer computes occlusion)
     std::optional<ClassicMaterial> classic; // native scene files; glTF materials leave it empty
     std::optional<Checker> checker;
 };
@@ -61,6 +90,8 @@ struct Mesh {
     std::string name;
     std::vector<glm::vec3> positions;
     std::vector<glm::vec3> normals; // one unit normal per position (computed by the loader when absent)
+    std::vector<glm::vec2> texcoords0; // TEXCOORD_0, one per position, or empty when the mesh has none
+    std::vector<glm::vec2> texcoords1; // TEXCOORD_1, likewise
     std::vector<glm::uvec3> triangles;
     std::vector<std::uint32_t> triangle_materials;
 };
@@ -148,6 +179,7 @@ struct Scene {
     std::vector<Material> materials;
     std::vector<Light> lights;
     std::vector<Shape> shapes;
+    std::vector<Texture> textures; // referenced by the materials' TextureRefs
     std::optional<Camera> camera;
     Environment environment;
     RenderSettings render;
@@ -160,6 +192,8 @@ struct Scene {
 struct TriangleSoup {
     std::vector<glm::vec3> positions; // 3 per triangle
     std::vector<glm::vec3> normals;   // 3 per triangle, unit
+    std::vector<glm::vec2> texcoords0; // 3 per triangle (0 where the mesh has none)
+    std::vector<glm::vec2> texcoords1;
     std::vector<std::uint32_t> materials;
     std::size_t size() const { return materials.size(); }
 };

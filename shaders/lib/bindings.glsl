@@ -3,6 +3,7 @@
 #define RAYSTACK_LIB_BINDINGS_GLSL
 
 #include "shared/layout.h"
+#include "shared/texture_layout.h"
 
 layout(std140, set = 0, binding = RS_BINDING_FRAME) uniform FrameBlock { FrameParams frame; };
 layout(std430, set = 0, binding = RS_BINDING_NODES) readonly buffer NodeBlock { BvhNode nodes[]; };
@@ -14,6 +15,9 @@ layout(std430, set = 0, binding = RS_BINDING_ACCUMULATION) buffer AccumulationBl
 layout(std430, set = 0, binding = RS_BINDING_COUNTERS) buffer CounterBlock { RenderCounters counters; };
 layout(std430, set = 0, binding = RS_BINDING_EMITTERS) readonly buffer EmitterBlock { Emitter emitters[]; };
 layout(std430, set = 0, binding = RS_BINDING_ENVIRONMENT) readonly buffer EnvironmentBlock { vec4 environment_map[]; };
+layout(std430, set = 0, binding = RS_BINDING_TEXTURES) readonly buffer TextureRecordBlock { TextureRecord texture_records[]; };
+layout(std430, set = 0, binding = RS_BINDING_TEXELS) readonly buffer TexelBlock { uint texels[]; };
+layout(std430, set = 0, binding = RS_BINDING_TEXCOORDS) readonly buffer TexcoordBlock { TriangleTexcoords texcoords[]; };
 layout(push_constant) uniform DispatchBlock { DispatchParams dispatch; };
 
 #endif

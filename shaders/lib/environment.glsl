@@ -1,6 +1,8 @@
 // Radiance arriving from infinitely far away (rays that leave the scene): a constant colour, optionally
-// times an equirectangular map (shared/environment_map.h), and its importance sampling for next-event
-// estimation: texels in proportion to luminance x sin(theta), or uniform directions for a constant colour.
+// times an equirectangular map (shared/environment_map.h), and the map's importance sampling for
+// next-event estimation: texels in proportion to luminance x sin(theta). A constant colour is not sampled
+// as a light: BSDF sampling alone is the better estimator of a uniform environment (exact for a
+// Lambertian surface), where uniform light samples would only add variance through MIS.
 #ifndef RAYSTACK_LIB_ENVIRONMENT_GLSL
 #define RAYSTACK_LIB_ENVIRONMENT_GLSL
 
@@ -42,11 +44,11 @@ vec3 environment_radiance(vec3 d)
     return L;
 }
 
-// The density per steradian with which sample_environment draws d.
+// The density per steradian with which sample_environment draws d; 0 without a map (not sampled).
 float environment_pdf(vec3 d)
 {
     if (!environment_has_map())
-        return RS_INV_4PI;
+        return 0.0;
     float sin_theta;
     uint i = environment_texel_index(environment_to_map(d, frame.environment.w), sin_theta);
     if (!(sin_theta > 0.0))
@@ -71,15 +73,11 @@ uint environment_search(uint first, uint count, bool marginal, float u)
     return lo;
 }
 
-// A world direction drawn from the environment's distribution, with its density per steradian and the
-// radiance it brings.
+// A world direction drawn from the map's distribution, with its density per steradian and the radiance
+// it brings. Requires a map.
 vec3 sample_environment(vec2 u, out float pdf, out vec3 radiance)
 {
     radiance = frame.environment.rgb;
-    if (!environment_has_map()) {
-        pdf = RS_INV_4PI;
-        return sample_uniform_sphere(u);
-    }
     uint w = frame.path.z;
     uint h = frame.path.w;
     uint y = environment_search(w * h, h, true, u.x);

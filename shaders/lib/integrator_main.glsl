@@ -20,6 +20,7 @@ void main()
     // Samples are added one by one in sample order onto the stored sum, so the float additions, and so the
     // image, are the same however the samples are batched into dispatches.
     vec4 sum = accumulation[pixel_index];
+    float count_before = sum.w;
     uint rays = 0u;
     uint dropped = 0u;
     for (uint k = 0u; k < dispatch.samples.y; ++k) {
@@ -43,6 +44,12 @@ void main()
     count_rays(rays);
     if (dropped > 0u)
         atomicAdd(counters.nonfinite.x, dropped);
+    // Mesa 22.3's lavapipe ends every loop of an invocation once they have run 65535 iterations together
+    // (gallivm's loop limiter), which would cut the sample loop short without a trace: such invocations are
+    // counted. The check is on the float count, which the compiler cannot fold away as it could the loop
+    // counter.
+    if (sum.w - count_before + float(dropped) < float(dispatch.samples.y))
+        atomicAdd(counters.nonfinite.y, 1u);
 }
 
 #endif

@@ -1,6 +1,7 @@
 // Next-event estimation for the path tracer: at a scattering point, one shadow ray to a point sampled on the
 // emitters (in proportion to power, shared/layout.h Emitter), one to a direction sampled from the
-// environment, and one to each punctual light. Area and environment samples are weighted against BSDF
+// environment map (a constant environment is left to BSDF sampling: lib/environment.glsl), and one to each
+// punctual light. Area and environment samples are weighted against BSDF
 // sampling of the same light by the power heuristic (Veach 1997, section 9.2); the matching weights for
 // BSDF-sampled rays that hit an emitter or leave the scene are the mis_weight_* functions here, so that
 // each pair sums to one. Punctual lights are deltas: only this estimator can reach them, with weight 1.
@@ -86,7 +87,7 @@ vec3 next_event_emitters(ScatterPoint p, Bsdf b, inout uint rng, inout uint rays
 
 vec3 next_event_environment(ScatterPoint p, Bsdf b, inout uint rng, inout uint rays)
 {
-    if (!environment_emits())
+    if (!environment_emits() || !environment_has_map())
         return vec3(0.0);
     vec2 u = vec2(rng_next(rng), rng_next(rng));
     float light_pdf;

@@ -10,6 +10,8 @@ struct Surface {
     vec3 shading_normal;   // unit, interpolated vertex normal, on the same side as geometric_normal
     bool front_face;       // the ray hit the side the counter-clockwise winding faces
     uint material;
+    uint primitive;        // index into Triangle[] (and TriangleTexcoords[])
+    vec4 texcoords;        // interpolated xy: TEXCOORD_0, zw: TEXCOORD_1 (0 for analytic shapes)
 };
 
 // direction: the ray's direction (towards the surface).
@@ -40,6 +42,12 @@ Surface surface_at(Hit hit, vec3 direction)
     s.geometric_normal = ng;
     s.shading_normal = ns;
     s.material = tri.material;
+    s.primitive = hit.triangle;
+    s.texcoords = vec4(0.0);
+    if ((tri.flags & RS_PRIMITIVE_KIND_MASK) == RS_PRIMITIVE_TRIANGLE) {
+        TriangleTexcoords tc = texcoords[hit.triangle];
+        s.texcoords = tc.t0 * hit.bary.x + tc.t1 * hit.bary.y + tc.t2 * hit.bary.z;
+    }
     return s;
 }
 

@@ -36,7 +36,10 @@ RS_CONST(uint, RS_BINDING_ACCUMULATION, 6u); // vec4[] per pixel: rgb radiance s
 RS_CONST(uint, RS_BINDING_COUNTERS, 7u);     // RenderCounters
 RS_CONST(uint, RS_BINDING_EMITTERS, 8u);     // Emitter[]
 RS_CONST(uint, RS_BINDING_ENVIRONMENT, 9u);  // vec4[]: the environment map and its sampling tables (EnvironmentMap)
-RS_CONST(uint, RS_BINDING_COUNT, 10u);
+RS_CONST(uint, RS_BINDING_TEXTURES, 10u);    // TextureRecord[] (shared/texture_layout.h)
+RS_CONST(uint, RS_BINDING_TEXELS, 11u);      // uint[]: RGBA8 texels of every texture
+RS_CONST(uint, RS_BINDING_TEXCOORDS, 12u);   // TriangleTexcoords[] in the leaf order of Triangle[]
+RS_CONST(uint, RS_BINDING_COUNT, 13u);
 
 // Compute workgroup size of every integrator: 8x8 = 64 invocations, a multiple of lavapipe's 8-wide and
 // NVIDIA's 32-wide subgroups.
@@ -102,6 +105,8 @@ struct Material {
                          // Fresnel mode, < 0 means from the ior
     vec4 checker;        // rgb: second colour of a procedural checkerboard; w: cell size in world units, 0 = none
     uvec4 flags;         // x: RS_MATERIAL_* bits; y, z, w unused
+    uvec4 textures;      // TextureRecord indices, RS_TEXTURE_NONE (0xFFFFFFFF) for none: x baseColor,
+                         // y metallicRoughness, z normal, w emissive (shaders/lib/textures.glsl)
 };
 RS_CONST(uint, RS_MATERIAL_DOUBLE_SIDED, 1u); // both faces emit and shade as front faces (glTF doubleSided)
 RS_CONST(uint, RS_MATERIAL_FRESNEL, 2u);      // whitted mixes reflection and refraction by Schlick's F
@@ -164,7 +169,8 @@ struct DispatchParams {
 // atomics are optional in Vulkan 1.2.
 struct RenderCounters {
     uvec4 rays;      // x, y: rays traced (low, high word); z, w unused
-    uvec4 nonfinite; // x: samples whose radiance was NaN or infinite (dropped, not accumulated)
+    uvec4 nonfinite; // x: samples whose radiance was NaN or infinite (dropped, not accumulated); y: invocations
+                     // whose sample loop the driver cut short (lavapipe's loop limiter, integrator_main.glsl)
     uvec4 dropped;   // x, y: ray-tree branches dropped because the ray stack was full (low, high word)
 };
 
@@ -175,7 +181,8 @@ static_assert(sizeof(BvhNode) == 32 && offsetof(BvhNode, first) == 12 && offseto
 static_assert(sizeof(Triangle) == 48 && offsetof(Triangle, material) == 12 && offsetof(Triangle, v1) == 16 &&
               offsetof(Triangle, source) == 28 && offsetof(Triangle, v2) == 32 && offsetof(Triangle, flags) == 44);
 static_assert(sizeof(TriangleShading) == 48);
-static_assert(sizeof(Material) == 176 && offsetof(Material, emission) == 48 && offsetof(Material, flags) == 160);
+static_assert(sizeof(Material) == 192 && offsetof(Material, emission) == 48 && offsetof(Material, flags) == 160 &&
+              offsetof(Material, textures) == 176);
 static_assert(sizeof(Emitter) == 16);
 static_assert(sizeof(Light) == 80 && offsetof(Light, kind) == 64);
 static_assert(sizeof(FrameParams) == 208 && offsetof(FrameParams, image) == 96 && offsetof(FrameParams, options) == 112 &&

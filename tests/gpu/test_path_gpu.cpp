@@ -59,6 +59,7 @@ public:
             renderer.add_samples(std::min(batch, spp - done));
         RenderCounts c = renderer.counts();
         EXPECT_EQ(c.nonfinite_samples, 0u) << "NaN or infinite samples";
+        EXPECT_EQ(c.truncated_invocations, 0u) << "sample loops cut short by the driver";
         if (counts)
             *counts = c;
         return renderer.mean();
@@ -75,12 +76,16 @@ public:
                 t.flags &= ~gpu::RS_TRIANGLE_HAS_NORMALS;
         std::vector<Image> images;
         NoisyImage out;
+        // One renderer, restarted with each seed: building the pipeline is what costs most here.
+        Renderer renderer(context, packed, "path", make_frame_params(*scene.camera, packed, size, size, 1000u, true));
         for (std::uint32_t i = 0; i < k; ++i) {
-            gpu::FrameParams frame = make_frame_params(*scene.camera, packed, size, size, 1000u + i, true);
-            RenderCounts counts;
-            images.push_back(render(packed, frame, spp_each, spp_each, &counts));
-            out.nonfinite += counts.nonfinite_samples;
+            renderer.restart(make_frame_params(*scene.camera, packed, size, size, 1000u + i, true));
+            renderer.add_samples(spp_each);
+            images.push_back(renderer.mean());
         }
+        out.nonfinite = renderer.counts().nonfinite_samples;
+        EXPECT_EQ(renderer.counts().truncated_invocations, 0u) << "sample loops cut short by the driver";
+        EXPECT_EQ(out.nonfinite, 0u) << "NaN or infinite samples";
         out.spp = spp_each * k;
         out.mean = Image(size, size);
         out.variance_of_mean = Image(size, size);
@@ -262,6 +267,15 @@ TEST_F(PathGpu, WhiteFurnaceUnderConstantEnvironment)
         Material material;
     } cases[] = {{"white Lambertian", white}, {"grey Lambertian", grey}, {"rough metal", metal}};
     const std::uint32_t size = 32;
+    // The metal's albedo tabulated over cos(theta_o) in [0.5, 1] (the pixels used) and interpolated.
+    std::vector<double> metal_table(33);
+    for (std::size_t i = 0; i < metal_table.size(); ++i)
+        metal_table[i] = metal_albedo(metal, 0.5 + 0.5 * double(i) / 32.0);
+    auto metal_lookup = [&](double cos_o) {
+        double t = std::clamp((cos_o - 0.5) / 0.5 * 32.0, 0.0, 32.0);
+        std::size_t i = std::min<std::size_t>(std::size_t(t), 31);
+        return metal_table[i] + (t - double(i)) * (metal_table[i + 1] - metal_table[i]);
+    };
     for (const Case& c : cases) {
         Scene scene = furnace_sphere_scene(c.material);
         NoisyImage image = render_noisy(scene, size, 8, 4);
@@ -289,7 +303,7 @@ TEST_F(PathGpu, WhiteFurnaceUnderConstantEnvironment)
                 double cos_o = glm::dot(n, -d);
                 if (cos_o < 0.5)
                     continue;
-                double e = c.material.metallic > 0.0f ? metal_albedo(c.material, cos_o) : c.material.base_color.g;
+                double e = c.material.metallic > 0.0f ? metal_lookup(cos_o) : c.material.base_color.g;
                 sum += g;
                 expected += e;
                 var += image.variance_of_mean.at(x, y).g;
@@ -453,12 +467,14 @@ TEST_F(PathGpu, AreaLightsGiveTheirAnalyticIrradiance)
         double irradiance;
     } cases[] = {
         {"sphere", R"({"type": "sphere", "center": [0, 2, 0], "radius": 0.5, "radiance": 3})", pi * L * (r / h) * (r / h)},
-        {"quad", R"({"type": "quad", "corner": [-0.5, 2, -0.5], "edge_u": [0, 0, 1], "edge_v": [1, 0, 0], "radiance": 3})",
+        {"quad", R"({"type": "quad", "corner": [-0.5, 2, -0.5], "edge_u": [1, 0, 0], "edge_v": [0, 0, 1], "radiance": 3})",
          pi * L * square_form_factor},
     };
     for (const Case& c : cases) {
         std::filesystem::path file = test::scratch_dir() / "light.json";
-        std::ofstream(file) << R"({"camera": {"position": [0, 6, 0.001], "look_at": [0, 0, 0], "fov": 2},
+        // Seen from 45 degrees through a 1-degree view (the lights stay out of it), the floor patch spans
+        // +-5 cm around the foot point, where the irradiance falls by < 0.1%.
+        std::ofstream(file) << R"({"camera": {"position": [0, 3, 3], "look_at": [0, 0, 0], "fov": 1},
             "materials": [{"name": "floor", "base_color": 0.5, "roughness": 1, "specular": 0}],
             "objects": [{"type": "plane", "normal": [0, 1, 0], "size": 20, "material": "floor"}],
             "lights": [)" << c.light << "]}";
@@ -474,7 +490,6 @@ TEST_F(PathGpu, AreaLightsGiveTheirAnalyticIrradiance)
         }
         double n = double(image.mean.pixels.size());
         double expected = 0.5 / pi * c.irradiance;
-        // The 2-degree view covers 0.2 m of floor, where the irradiance falls by < 0.3%.
         EXPECT_NEAR(sum / n, expected, 4.5 * std::sqrt(var) / n + 3e-3 * expected) << c.name;
     }
 }

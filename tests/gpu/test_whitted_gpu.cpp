@@ -130,18 +130,21 @@ TEST_F(WhittedGpu, Whitted1980SceneMatchesCpu)
     expect_matches_cpu(scene_from_json(whitted_1980), 64, 48, 1, t);
 }
 
-// Soft shadows from a quad, a disk and a sphere light, and glossy reflection, with jittered samples.
+// Soft shadows from a quad, a disk and a sphere light, glossy reflection, and a thin-walled pane that
+// transmits without bending, with jittered samples.
 const char* area_glossy = R"({
   "camera": {"position": [0, 2, 5], "look_at": [0, 0.6, 0], "fov": 45},
   "materials": [
     {"name": "floor", "kd": 0.7},
     {"name": "glossy", "kd": 0.1, "ks": 0.3, "q": 40, "k_refl": 0.7, "glossy_exponent": 60},
-    {"name": "red", "kd": [0.8, 0.2, 0.2]}
+    {"name": "red", "kd": [0.8, 0.2, 0.2]},
+    {"name": "pane", "k_refl": 1, "k_trans": [0.8, 0.9, 1], "fresnel": true, "thin_walled": true}
   ],
   "objects": [
     {"type": "plane", "normal": [0, 1, 0], "size": 20, "material": "floor"},
     {"type": "sphere", "center": [-0.8, 0.6, 0], "radius": 0.6, "material": "glossy"},
-    {"type": "sphere", "center": [0.9, 0.5, 0.3], "radius": 0.5, "material": "red"}
+    {"type": "sphere", "center": [0.9, 0.5, 0.3], "radius": 0.5, "material": "red"},
+    {"type": "plane", "center": [0.6, 0.5, 1.3], "normal": [0.3, 0, 1], "size": [0.8, 1], "material": "pane"}
   ],
   "lights": [
     {"type": "quad", "corner": [-1, 3, -1], "edge_u": [1.2, 0, 0], "edge_v": [0, 0, 1.2], "radiance": 6},

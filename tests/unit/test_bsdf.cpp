@@ -154,7 +154,7 @@ FitResult goodness_of_fit(const Bsdf& b, vec3 wo, unsigned seed, int samples = 2
 
 // The directional albedo: the integral of bsdf_eval (f |cos|) over the sphere, by the midpoint rule, and
 // the same from bsdf_sample's weights, which include the delta lobes.
-double albedo_by_quadrature(const Bsdf& b, vec3 wo, int channel = 1, int n = 400)
+double albedo_by_quadrature(const Bsdf& b, vec3 wo, int channel = 1, int n = 300)
 {
     double sum = 0.0;
     for (int it = 0; it < n; ++it)

@@ -139,7 +139,7 @@ TEST(JsonScene, ClassicMaterialsGoToTheGpuRecordUnchanged)
     Scene s = parse(R"({"materials": [
         {"ka": [0.1, 0.2, 0.3], "kd": 0.5, "ks": 0.25, "q": 64, "k_refl": [0.7, 0.6, 0.5], "k_trans": 0.4, "ior": 1.33,
          "fresnel": true, "f0": 0.1, "glossy_exponent": 30, "checker": {"color": [0, 1, 0], "scale": 2}},
-        {"kd": 0.8}]})");
+        {"kd": 0.8}, {"k_trans": 1, "fresnel": true, "thin_walled": true}]})");
     gpu::Material g = to_gpu_material(s.materials[0]);
     EXPECT_EQ(glm::vec3(g.ambient), glm::vec3(0.1f, 0.2f, 0.3f));
     EXPECT_EQ(glm::vec3(g.diffuse), glm::vec3(0.5f));
@@ -156,6 +156,7 @@ TEST(JsonScene, ClassicMaterialsGoToTheGpuRecordUnchanged)
     EXPECT_EQ(glm::vec3(d.reflection), glm::vec3(0.0f));
     EXPECT_EQ(d.flags.x & gpu::RS_MATERIAL_FRESNEL, 0u) << "constant coefficients unless fresnel is set";
     EXPECT_LT(d.specular_color.w, 0.0f) << "F0 from the ior";
+    EXPECT_NE(to_gpu_material(s.materials[2]).flags.x & gpu::RS_MATERIAL_THIN_WALLED, 0u);
 }
 
 TEST(JsonScene, GltfMaterialsMapToReflectionAndTransmission)
