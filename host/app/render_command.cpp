@@ -12,6 +12,7 @@
 #include "image/image_io.h"
 #include "packed/packed_scene.h"
 #include "render/integrators.h"
+#include "render/render_defaults.h"
 #include "render/renderer.h"
 #include "scene/scene_defaults.h"
 #include "scene/scene_error.h"
@@ -68,20 +69,6 @@ void apply_scene_settings(RenderOptions& o, const Scene& scene)
     }
 }
 
-// The image size: what the options say, the missing side from the camera's aspect ratio, else square.
-std::pair<std::uint32_t, std::uint32_t> image_size(const RenderOptions& o, const Camera& camera)
-{
-    float aspect = camera.aspect.value_or(1.0f);
-    std::uint32_t w = o.width.value_or(0), h = o.height.value_or(0);
-    if (!w && !h)
-        w = 512;
-    if (!w)
-        w = std::max<std::uint32_t>(1, std::uint32_t(std::lround(float(h) * aspect)));
-    if (!h)
-        h = std::max<std::uint32_t>(1, std::uint32_t(std::lround(float(w) / aspect)));
-    return {w, h};
-}
-
 void print_stats(const PackedScene& packed)
 {
     const BvhStats& s = packed.bvh_stats;
@@ -109,15 +96,13 @@ int run_render(RenderOptions o)
         Scene scene = load_scene(o.scene, std::cerr);
         apply_scene_settings(o, scene);
         apply_scene_options(o.scene_options, scene);
-        // The path tracer samples emissive surfaces and the environment itself: a stand-in point light
-        // only where nothing else lights the scene.
-        complete_scene(scene, std::cerr,
-                       o.integrator == "path" ? LightSources::punctual_and_emitters : LightSources::punctual_only);
+        complete_scene(scene, std::cerr, light_sources(o.integrator));
         apply_camera_options(o.scene_options, *scene.camera);
         PackedScene packed = pack_scene(scene);
         if (o.stats)
             print_stats(packed);
-        auto [width, height] = image_size(o, *scene.camera);
+        glm::uvec2 size = image_size(o.width, o.height, *scene.camera);
+        std::uint32_t width = size.x, height = size.y;
         gpu::FrameParams frame = make_frame_params(*scene.camera, packed, width, height, o.seed, o.spp > 1, o.tracing);
 
         VulkanContext context({o.validate, o.device});

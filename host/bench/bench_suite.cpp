@@ -245,9 +245,10 @@ int Suite::run()
         inner_loops();
     summary();
 
-    out_ << "\npath tracer samples/s (512x512, Cornell box and a 1M-triangle scene): pending, the path integrator is "
-            "not in this build yet\n";
-    report_.add({{"kind", "path_tracer"}, {"status", "pending"}, {"note", "the path integrator is not in this build yet"}});
+    // The place for the path tracer's figures (issue 7): samples/s at 512x512 and its error against the reference.
+    out_ << "\npath tracer samples/s (512x512, Cornell box and a 1M-triangle scene): pending, not measured by the "
+            "bench yet\n";
+    report_.add({{"kind", "path_tracer"}, {"status", "pending"}, {"note", "not measured by the bench yet"}});
     if (report_.wide_spreads() > 0)
         out_ << "\n" << report_.wide_spreads() << " figure(s) marked '!': their spread is too wide to trust (another load "
              << "on the machine?); rerun them\n";
@@ -525,12 +526,12 @@ void Suite::summary()
         return;
     out_ << "\n== summary: raystack GPU Mrays/s (ratio to Embree rtcIntersect1/rtcOccluded1 on " << threads_
          << " threads); build time ratio raystack/embree on " << threads_ << " threads\n";
-    out_ << "  " << pad("scene", 22) << pad("triangles", 11) << pad("build", 8);
+    out_ << "  " << pad("scene", 26) << pad("triangles", 11) << pad("build", 8);
     for (const char* n : {"primary", "incoherent", "diffuse", "shadow"})
         out_ << pad(n, 20);
     out_ << "\n";
     for (const SceneSummary& s : summaries_) {
-        out_ << "  " << pad(s.name, 22) << pad(short_count(s.triangles), 11)
+        out_ << "  " << pad(s.name, 26) << pad(short_count(s.triangles), 11)
              << pad(s.build_ratio > 0 ? fixed(s.build_ratio, 2) + "x" : "-", 8);
         for (const BatchFigures& f : s.batches) {
             std::string cell = f.gpu_skipped ? "over limit" : fixed(f.gpu.median, 2);

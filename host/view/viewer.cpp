@@ -14,6 +14,7 @@
 #include "packed/packed_scene.h"
 #include "packed/tracing_options.h"
 #include "render/integrators.h"
+#include "render/render_defaults.h"
 #include "render/renderer.h"
 #include "scene/scene_defaults.h"
 #include "scene/scene_error.h"
@@ -39,29 +40,6 @@ double seconds_between(Clock::time_point a, Clock::time_point b) { return std::c
 // After the last camera change the render stays at the preview resolution this long, so that a drag
 // that pauses for a frame or two does not start a full-resolution pass it would throw away at once.
 constexpr double settle_seconds = 0.15;
-
-// The window's size: what the options (or the scene file) say, the missing side from the camera's aspect
-// ratio, else 512 wide (the rule of `raystack render`, so that both give the same image).
-glm::uvec2 window_size(std::optional<std::uint32_t> width, std::optional<std::uint32_t> height, const Camera& camera)
-{
-    float aspect = camera.aspect.value_or(1.0f);
-    std::uint32_t w = width.value_or(0), h = height.value_or(0);
-    if (!w && !h)
-        w = 512;
-    if (!w)
-        w = std::max<std::uint32_t>(1, std::uint32_t(std::lround(float(h) * aspect)));
-    if (!h)
-        h = std::max<std::uint32_t>(1, std::uint32_t(std::lround(float(w) / aspect)));
-    return {w, h};
-}
-
-// The lights a scene needs for an integrator: the rule of `raystack render` (render_command.cpp). The
-// path tracer samples emissive surfaces and the environment itself: a stand-in point light only where
-// nothing else lights the scene.
-LightSources light_sources(const std::string& integrator)
-{
-    return integrator == "path" ? LightSources::punctual_and_emitters : LightSources::punctual_only;
-}
 
 // The objects of the one frame in flight: its command buffer, the fence its submission signals, and the
 // semaphore the acquired swapchain image signals.
@@ -210,7 +188,7 @@ Viewer::Viewer(const ViewerOptions& options, std::ostream& out, std::ostream& er
     scene_ = loaded_;
     complete_scene(scene_, err, light_sources(integrator));
     file_camera_ = *scene_.camera;
-    glm::uvec2 size = window_size(options.width ? options.width : r.width, options.height ? options.height : r.height,
+    glm::uvec2 size = image_size(options.width ? options.width : r.width, options.height ? options.height : r.height,
                                   file_camera_);
     // The window first: without a display the viewer stops here, before the BVH build.
     window_ = std::make_unique<Window>(size.x, size.y, "raystack view: " + options.scene.filename().string());

@@ -18,36 +18,12 @@
 #include "scene/scene_defaults.h"
 #include "scene/gltf_loader.h"
 #include "support/test_scenes.h"
+#include "support/image_compare.h"
 #include "support/test_support.h"
 
 namespace rs {
 namespace {
 
-struct Comparison {
-    double outlier_fraction = 0.0;
-    double mean_abs_difference = 0.0;
-    double max_value = 0.0;
-};
-
-Comparison compare(const Image& gpu, const Image& cpu)
-{
-    Comparison c;
-    std::size_t outliers = 0;
-    for (std::size_t i = 0; i < gpu.pixels.size(); ++i) {
-        bool bad = false;
-        for (int k = 0; k < 3; ++k) {
-            double a = gpu.pixels[i][k], b = cpu.pixels[i][k];
-            double d = std::abs(a - b);
-            c.mean_abs_difference += d;
-            c.max_value = std::max(c.max_value, b);
-            bad = bad || !(d <= 1e-3 * std::abs(b) + 1e-4);
-        }
-        outliers += bad;
-    }
-    c.outlier_fraction = double(outliers) / double(gpu.pixels.size());
-    c.mean_abs_difference /= 3.0 * double(gpu.pixels.size());
-    return c;
-}
 
 class RaycastGpu : public ::testing::Test {
 protected:
@@ -69,7 +45,7 @@ protected:
         gpu::FrameParams frame = make_frame_params(*scene.camera, packed, w, h, 7u, spp > 1);
         Image gpu_image = render(packed, frame, spp, spp);
         Image cpu_image = render_raycast_reference(packed, frame, spp);
-        Comparison c = compare(gpu_image, cpu_image);
+        test::PixelComparison c = test::compare_pixels(gpu_image, cpu_image, 1e-3, 1e-4);
         EXPECT_LE(c.outlier_fraction, 0.005);
         EXPECT_LE(c.mean_abs_difference, 2e-4);
         EXPECT_GT(c.max_value, 0.05) << "the reference image is black: the test would prove nothing";

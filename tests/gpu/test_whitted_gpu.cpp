@@ -27,39 +27,12 @@
 #include "shared/optics.h"
 #include "shared/ray_offset.h"
 #include "shared/ray_tree.h"
+#include "support/image_compare.h"
 #include "support/test_support.h"
 
 namespace rs {
 namespace {
 
-struct Comparison {
-    double outlier_fraction = 0.0;
-    double mean_abs_difference = 0.0;
-    double mean_value = 0.0;
-    double max_value = 0.0;
-};
-
-Comparison compare(const Image& gpu, const Image& cpu)
-{
-    Comparison c;
-    std::size_t outliers = 0;
-    for (std::size_t i = 0; i < gpu.pixels.size(); ++i) {
-        bool bad = false;
-        for (int k = 0; k < 3; ++k) {
-            double a = gpu.pixels[i][k], b = cpu.pixels[i][k];
-            double d = std::abs(a - b);
-            c.mean_abs_difference += d;
-            c.mean_value += b;
-            c.max_value = std::max(c.max_value, b);
-            bad = bad || !(d <= 2e-3 * std::abs(b) + 2e-4);
-        }
-        outliers += bad;
-    }
-    c.outlier_fraction = double(outliers) / double(gpu.pixels.size());
-    c.mean_abs_difference /= 3.0 * double(gpu.pixels.size());
-    c.mean_value /= 3.0 * double(gpu.pixels.size());
-    return c;
-}
 
 Scene scene_from_json(const std::string& text)
 {
@@ -96,7 +69,7 @@ protected:
         Image gpu_image = render(packed, frame, spp, spp, &gpu_counts);
         WhittedReferenceCounts cpu_counts;
         Image cpu_image = render_whitted_reference(packed, frame, spp, &cpu_counts);
-        Comparison c = compare(gpu_image, cpu_image);
+        test::PixelComparison c = test::compare_pixels(gpu_image, cpu_image, 2e-3, 2e-4);
         EXPECT_LE(c.outlier_fraction, 0.01);
         EXPECT_LE(c.mean_abs_difference, 1e-3 * c.mean_value);
         EXPECT_GT(c.max_value, 0.05) << "the reference image is black: the test would prove nothing";
