@@ -11,7 +11,8 @@ function(raystack_test_binary name folder)
     file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
     add_executable(${name} ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp
         ${CMAKE_CURRENT_SOURCE_DIR}/support/test_scenes.cpp
-        ${CMAKE_CURRENT_SOURCE_DIR}/support/image_compare.cpp)
+        ${CMAKE_CURRENT_SOURCE_DIR}/support/image_compare.cpp
+        ${CMAKE_CURRENT_SOURCE_DIR}/support/cli_expectations.cpp)
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(${name} PRIVATE ${test_definitions})
     target_link_libraries(${name} PRIVATE GTest::gtest_main ${ARGN})

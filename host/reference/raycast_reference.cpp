@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "reference/reference_camera.h"
 #include "bvh/bvh_traversal.h"
 #include "shared/intersect_shapes.h"
 #include "shared/random.h"
@@ -86,15 +87,7 @@ Image render_raycast_reference(const PackedScene& scene, const gpu::FrameParams&
             glm::vec3 sum(0.0f);
             for (std::uint32_t k = 0; k < spp; ++k) {
                 std::uint32_t rng = gpu::rng_start(y * w + x, k, frame.options.x);
-                glm::vec2 jitter(0.5f);
-                if (frame.options.y & gpu::RS_FRAME_JITTER) {
-                    jitter.x = gpu::rng_next(rng);
-                    jitter.y = gpu::rng_next(rng);
-                }
-                float sx = 2.0f * (float(x) + jitter.x) / float(w) - 1.0f;
-                float sy = 1.0f - 2.0f * (float(y) + jitter.y) / float(h);
-                glm::vec3 dir = glm::normalize(glm::vec3(frame.camera_forward) + sx * glm::vec3(frame.camera_right) +
-                                               sy * glm::vec3(frame.camera_up));
+                glm::vec3 dir = reference_camera_direction(frame, x, y, rng);
                 sum += shade(scene, frame, origin, dir);
             }
             image.at(x, y) = sum / float(spp);

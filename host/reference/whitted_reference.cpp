@@ -10,6 +10,7 @@
 
 #include <glm/gtc/constants.hpp>
 
+#include "reference/reference_camera.h"
 #include "bvh/bvh_traversal.h"
 #include "shared/intersect_shapes.h"
 #include "shared/random.h"
@@ -461,15 +462,7 @@ Image render_whitted_reference(const PackedScene& scene, const gpu::FrameParams&
             std::uint32_t finite = 0;
             for (std::uint32_t k = 0; k < spp; ++k) {
                 std::uint32_t rng = gpu::rng_start(y * w + x, k, frame.options.x);
-                glm::vec2 jitter(0.5f);
-                if (frame.options.y & gpu::RS_FRAME_JITTER) {
-                    jitter.x = gpu::rng_next(rng);
-                    jitter.y = gpu::rng_next(rng);
-                }
-                float sx = 2.0f * (float(x) + jitter.x) / float(w) - 1.0f;
-                float sy = 1.0f - 2.0f * (float(y) + jitter.y) / float(h);
-                glm::vec3 dir = glm::normalize(glm::vec3(frame.camera_forward) + sx * glm::vec3(frame.camera_right) +
-                                               sy * glm::vec3(frame.camera_up));
+                glm::vec3 dir = reference_camera_direction(frame, x, y, rng);
                 glm::vec3 L = tracer.radiance(origin, dir, rng);
                 if (std::isfinite(L.x) && std::isfinite(L.y) && std::isfinite(L.z)) {
                     sum += L;

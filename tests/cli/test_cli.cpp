@@ -6,35 +6,17 @@
 
 #include "image/image_io.h"
 #include "image/tonemap.h"
+#include "support/cli_expectations.h"
 #include "support/test_support.h"
 
 namespace rs {
 namespace {
 
 namespace fs = std::filesystem;
+using test::expect_clean_failure;
+using test::line_count;
 using test::run_raystack;
-
-std::string cornell_box() { return (test::source_dir() / "scenes" / "cornell-box.gltf").string(); }
-
-int line_count(const std::string& s)
-{
-    int n = 0;
-    for (char c : s)
-        n += c == '\n';
-    return n;
-}
-
-// Bad input: a non-zero exit, one line on stderr that contains `expected`, and no output file.
-void expect_clean_failure(const test::CommandResult& r, int exit_code, const std::string& expected, const fs::path& output)
-{
-    EXPECT_EQ(r.exit_code, exit_code) << r.err;
-    EXPECT_EQ(line_count(r.err), 1) << r.err;
-    EXPECT_NE(r.err.find(expected), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("error"), std::string::npos) << r.err;
-    EXPECT_FALSE(fs::exists(output));
-    for (const auto& entry : fs::directory_iterator(output.parent_path()))
-        EXPECT_EQ(entry.path().string().find(".tmp-"), std::string::npos) << "temporary file left: " << entry.path();
-}
+const auto cornell_box = test::project_cornell_box;
 
 TEST(Cli, HelpListsTheCommands)
 {

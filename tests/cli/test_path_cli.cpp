@@ -6,31 +6,17 @@
 #include <gtest/gtest.h>
 
 #include "image/image_io.h"
+#include "support/cli_expectations.h"
 #include "support/test_support.h"
 
 namespace rs {
 namespace {
 
 namespace fs = std::filesystem;
+using test::expect_one_error_line;
+using test::line_count;
 using test::run_raystack;
-
-std::string cornell_box() { return (test::source_dir() / "scenes" / "cornell-box.gltf").string(); }
-
-int line_count(const std::string& s)
-{
-    int n = 0;
-    for (char c : s)
-        n += c == '\n';
-    return n;
-}
-
-void expect_one_error_line(const test::CommandResult& r, int exit_code, const std::string& expected)
-{
-    EXPECT_EQ(r.exit_code, exit_code) << r.err;
-    EXPECT_EQ(line_count(r.err), 1) << r.err;
-    EXPECT_NE(r.err.find(expected), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("error"), std::string::npos) << r.err;
-}
+const auto cornell_box = test::project_cornell_box;
 
 TEST(PathCli, TimeLimitStopsBeforeTheSamples)
 {

@@ -6,21 +6,17 @@
 #include <gtest/gtest.h>
 
 #include "image/image_io.h"
+#include "support/cli_expectations.h"
 #include "support/test_support.h"
 
 namespace rs {
 namespace {
 
+using test::line_count;
+
 namespace fs = std::filesystem;
 using test::run_raystack;
 
-int line_count(const std::string& s)
-{
-    int n = 0;
-    for (char c : s)
-        n += c == '\n';
-    return n;
-}
 
 fs::path write(const fs::path& dir, const std::string& name, const std::string& text)
 {
