@@ -5,6 +5,7 @@
 
 #include "bench/random_stream.h"
 #include "shared/ray_offset.h"
+#include "shared/sampling.h"
 
 namespace rs::bench {
 namespace {
@@ -83,13 +84,10 @@ std::vector<gpu::TraceRay> diffuse_rays(std::span<const gpu::TraceRay> primary, 
             continue;
         glm::vec3 p, n;
         hit_frame(primary[i], hits[i], positions, p, n);
-        // Cosine-weighted hemisphere by Malley's method: a uniform disk point lifted onto the hemisphere.
-        const float r = std::sqrt(random.next_float());
-        const float phi = 2.0f * kPi * random.next_float();
-        const glm::vec3 helper = std::abs(n.x) > 0.5f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
-        const glm::vec3 t = glm::normalize(glm::cross(helper, n));
-        const glm::vec3 b = glm::cross(n, t);
-        const glm::vec3 d = r * std::cos(phi) * t + r * std::sin(phi) * b + std::sqrt(std::max(0.0f, 1.0f - r * r)) * n;
+        // Cosine-weighted about the normal, with the path tracer's sampling routine (shared/sampling.h).
+        const float u0 = random.next_float();
+        const float u1 = random.next_float();
+        const glm::vec3 d = gpu::to_world(gpu::make_frame(n), gpu::sample_cosine_hemisphere(glm::vec2(u0, u1)));
         rays.push_back({gpu::offset_ray_origin(p, n), 0.0f, glm::normalize(d), kInf});
     }
     return rays;

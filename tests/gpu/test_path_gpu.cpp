@@ -294,8 +294,9 @@ TEST_F(PathGpu, WhiteFurnaceUnderConstantEnvironment)
                     // Misses by more than a pixel: the environment, exactly.
                     float miss = std::sqrt(glm::dot(o, o) - b * b) - 1.0f;
                     float pixel_width = 4.0f * 2.0f * t / float(size); // at the sphere's distance
-                    if (miss > 2.0f * pixel_width)
+                    if (miss > 2.0f * pixel_width) {
                         EXPECT_FLOAT_EQ(g, 1.0f) << c.name << " background pixel " << x << "," << y;
+                    }
                     continue;
                 }
                 float hit = -b - std::sqrt(disc);

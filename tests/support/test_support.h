@@ -16,6 +16,9 @@ std::optional<std::filesystem::path> assimp_gltf_dir();
 // A fresh, empty folder for the current test.
 std::filesystem::path scratch_dir();
 
+// Standard base64 (RFC 4648), for the data URIs of glTF files the tests write.
+std::string base64(const std::vector<unsigned char>& data);
+
 struct CommandResult {
     int exit_code = -1;
     std::string out;

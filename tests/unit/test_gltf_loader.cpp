@@ -30,23 +30,7 @@ namespace {
 
 constexpr int kUByte = 5121, kUShort = 5123, kUInt = 5125, kFloat = 5126;
 
-std::string base64(const std::vector<unsigned char>& data)
-{
-    static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    for (std::size_t i = 0; i < data.size(); i += 3) {
-        std::uint32_t v = std::uint32_t(data[i]) << 16;
-        if (i + 1 < data.size())
-            v |= std::uint32_t(data[i + 1]) << 8;
-        if (i + 2 < data.size())
-            v |= data[i + 2];
-        out += table[(v >> 18) & 63];
-        out += table[(v >> 12) & 63];
-        out += i + 1 < data.size() ? table[(v >> 6) & 63] : '=';
-        out += i + 2 < data.size() ? table[v & 63] : '=';
-    }
-    return out;
-}
+using test::base64;
 
 void write_bytes(const fs::path& path, const std::string& bytes)
 {
