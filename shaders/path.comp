@@ -13,7 +13,12 @@
 // hit one of length 2. Russian roulette decides whether a path continues once it has path.y segments
 // (5), with survival probability min(max channel of throughput x eta^2, 0.95), eta^2 undoing the radiance
 // scaling of refraction (pbrt-v4's etaScale), so that it is unbiased.
+//
+// Media (KHR_materials_volume, lib/media.glsl): the path carries the stack of volumes it is inside; every
+// segment, shadow rays included, is attenuated by the innermost one's Beer-Lambert transmittance.
 
+#include "lib/clearcoat.glsl"
+#include "lib/media.glsl"
 #include "lib/next_event.glsl"
 #include "lib/surface.glsl"
 #include "lib/textures.glsl"
@@ -43,19 +48,27 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
     // The density of the BSDF sample that chose `direction`, for the MIS weight of what it reaches; none
     // (full weight) for the camera ray and after a delta lobe.
     bool full_weight = true;
+    float travelled = 0.0; // metres along the path before this segment: the ray cone keeps the pixel's spread
     float bsdf_pdf_previous = 0.0;
+    MediumStack media = medium_vacuum();
     for (uint segments = 1u;; ++segments) {
         ++rays;
         Hit hit;
         if (!trace_closest(origin, direction, 0.0, 1.0 / 0.0, hit)) {
+            throughput *= medium_transmittance(media.absorption, 1.0 / 0.0);
             if (environment_emits()) {
                 float w = full_weight ? 1.0 : mis_weight_environment_hit(bsdf_pdf_previous, direction);
                 L += throughput * environment_radiance(direction) * w;
             }
             break;
         }
+        throughput *= medium_transmittance(media.absorption, hit.t);
         Surface s = surface_at(hit, direction);
+        s.cone_width += pixel_spread_angle() * travelled; // mip levels (docs/textures.md)
+        travelled += hit.t;
+        Surface unmapped = s;
         Material m = material_at(s); // textures applied
+        vec3 coat_normal = clearcoat_at(m, unmapped);
         // Emission leaves the front face only, unless the material is double-sided (glTF 2.0, 3.9.5).
         if ((s.front_face || (m.flags.x & RS_MATERIAL_DOUBLE_SIDED) != 0u) && any(greaterThan(m.emission.rgb, vec3(0.0)))) {
             float w = full_weight ? 1.0
@@ -75,6 +88,9 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
         p.geometric_normal = s.geometric_normal;
         p.frame = make_frame(s.shading_normal);
         p.wo = to_local(p.frame, -direction);
+        b.coat_normal = normalize(to_local(p.frame, coat_normal));
+        p.absorption_near = media.absorption;
+        p.absorption_far = medium_beyond(media, m, s.material, s.front_face, s.geometric_normal, -s.geometric_normal).absorption;
         if (bsdf_has_non_delta(b)) {
             L += throughput * (next_event_emitters(p, b, rng, rays) + next_event_environment(p, b, rng, rays) +
                                next_event_punctual(p, b, rays));
@@ -96,6 +112,7 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
         }
         direction = normalize(to_world(p.frame, bs.wi));
         origin = scatter_origin(p, direction);
+        media = medium_beyond(media, m, s.material, s.front_face, s.geometric_normal, direction);
         full_weight = bs.delta;
         bsdf_pdf_previous = bs.pdf;
     }

@@ -15,6 +15,8 @@ struct BenchOptions {
     bool smoke = false;
     std::string json;
     std::vector<std::string> scenes;
+    std::string only;    // "traversal" or "path": one part of the suite
+    std::string mitsuba; // a Python that imports mitsuba: the path tracer's peer
     std::string mesh;
     std::string rays;
     bool any_hit = false;
@@ -48,6 +50,12 @@ Command add_bench_command(CLI::App& app)
     sub->add_flag("--smoke", o->smoke, "Seconds: two tiny meshes and the Cornell box (for the test suite)")->group("");
     sub->add_option("--json", o->json, "Also write every measurement as a JSON record to FILE");
     sub->add_option("--scene", o->scenes, "Run only the scenes whose name starts with this (repeatable)");
+    sub->add_option("--only", o->only,
+                    "Run one part: traversal (BVH builds, ray batches), build (the BVH builds alone) or path (the path tracer)")
+        ->check(CLI::IsMember({"traversal", "build", "path"}));
+    sub->add_option("--mitsuba", o->mitsuba,
+                    "A Python that imports mitsuba (tools/mitsuba_peer.sh python): Mitsuba 3 renders the shared Cornell "
+                    "box beside the path tracer (default: $RAYSTACK_MITSUBA_PYTHON)");
     auto* mesh = sub->add_option("--mesh", o->mesh, "External batch: a mesh file (MSH1, see docs/benchmarks.md)");
     auto* rays = sub->add_option("--rays", o->rays, "External batch: a ray file (RAY1)");
     auto* any = sub->add_flag("--any-hit", o->any_hit, "External batch: any-hit (shadow) queries instead of closest hit");
@@ -64,9 +72,9 @@ Command add_bench_command(CLI::App& app)
                 "table and, with --json, one record per measurement. docs/benchmarks.md has the formats and figures.");
     return {sub, [o]() {
         if (!o->mesh.empty()) {
-            if (o->quick || o->smoke || !o->json.empty() || !o->scenes.empty()) {
-                std::cerr << "raystack: error: --mesh/--rays trace one external batch; --quick, --json and --scene are "
-                             "for the suite\n";
+            if (o->quick || o->smoke || !o->json.empty() || !o->scenes.empty() || !o->only.empty() || !o->mitsuba.empty()) {
+                std::cerr << "raystack: error: --mesh/--rays trace one external batch; --quick, --json, --scene, --only "
+                             "and --mitsuba are for the suite\n";
                 return 2;
             }
             if (!o->out.empty() && !writable_parent(o->out, "--out"))
@@ -82,10 +90,18 @@ Command add_bench_command(CLI::App& app)
         s.validate = o->validate;
         s.json = o->json;
         s.scenes = o->scenes;
+        s.traversal = o->only != "path";
+        s.path_tracer = o->only.empty() || o->only == "path";
+        s.builds_only = o->only == "build";
+        s.mitsuba_python = o->mitsuba;
         std::ostringstream command;
         command << "raystack bench" << (o->quick ? " --quick" : "") << (o->smoke ? " --smoke" : "");
         for (const std::string& scene : o->scenes)
             command << " --scene " << scene;
+        if (!o->only.empty())
+            command << " --only " << o->only;
+        if (!o->mitsuba.empty())
+            command << " --mitsuba " << o->mitsuba;
         if (!o->json.empty())
             command << " --json " << o->json;
         s.command = command.str();

@@ -41,7 +41,7 @@ Command add_info_command(CLI::App& app)
                           << ", timestamps: " << yes_no(d.timestamps) << " (period " << d.timestamp_period_ns << " ns)\n"
                           << "    descriptor indexing: " << yes_no(d.descriptor_indexing)
                           << " (not required: raystack binds fixed buffers), ray query: " << yes_no(d.ray_query)
-                          << " (not used yet)\n";
+                          << " (with acceleration structures: the bench's gpu-rq tracer)\n";
             }
             return 0;
         } catch (const std::exception& e) {

@@ -80,6 +80,29 @@ void print_stats(const PackedScene& packed)
                  s.leaf_count, s.min_leaf_size, s.max_leaf_size, s.mean_leaf_size, s.depth, s.sah_cost,
                  packed.bvh.nodes.size() * sizeof(gpu::BvhNode) + packed.triangles.size() * sizeof(gpu::Triangle) +
                      packed.shading.size() * sizeof(gpu::TriangleShading));
+    const InstancingStats& i = packed.instancing;
+    if (i.instances > 0)
+        std::fprintf(stderr,
+                     "raystack: instancing: %zu instances in the top level (%zu nodes, depth %zu) of %zu instanced "
+                     "mesh(es) and the world BLAS; %zu unique triangles stored (%zu in the instanced meshes) for "
+                     "%zu instanced triangles; deepest BLAS %zu; built in %.3f s\n",
+                     i.instances, i.tlas_nodes, i.tlas_depth, i.instanced_meshes, packed.triangles.size(),
+                     i.blas_triangles, i.instanced_triangles, i.max_blas_depth, i.build_seconds);
+    else
+        std::fprintf(stderr, "raystack: instancing: none (no mesh is placed twice; a single-level BVH)\n");
+}
+
+// Every device buffer the renderer holds, so that memory against one copy of each mesh shows.
+void print_device_memory(const Renderer& renderer)
+{
+    std::uint64_t total = 0;
+    std::string parts;
+    for (const Renderer::DeviceBuffer& b : renderer.device_buffers()) {
+        total += b.bytes;
+        parts += (parts.empty() ? "" : ", ") + std::string(b.name) + " " + std::to_string(b.bytes);
+    }
+    std::fprintf(stderr, "raystack: device memory: %llu bytes (%s)\n", static_cast<unsigned long long>(total),
+                 parts.c_str());
 }
 
 int run_render(RenderOptions o)
@@ -93,7 +116,7 @@ int run_render(RenderOptions o)
         return 2;
     }
     try {
-        Scene scene = load_scene(o.scene, std::cerr);
+        Scene scene = load_scene(o.scene, std::cerr, o.scene_options.gltf_scene);
         apply_scene_settings(o, scene);
         apply_scene_options(o.scene_options, scene);
         complete_scene(scene, std::cerr, light_sources(o.integrator));
@@ -107,6 +130,8 @@ int run_render(RenderOptions o)
 
         VulkanContext context({o.validate, o.device});
         Renderer renderer(context, packed, o.integrator, frame);
+        if (o.stats)
+            print_device_memory(renderer);
         ProgressiveResult progress = render_progressively(renderer, o.spp, o.time_limit, start, isatty(STDERR_FILENO));
         if (progress.stopped_by_time)
             std::fprintf(stderr, "raystack: --time %g s reached after %u of %u spp\n", *o.time_limit, progress.spp, o.spp);
@@ -178,7 +203,7 @@ Command add_render_command(CLI::App& app)
         ->capture_default_str();
     sub->add_option("--device", o->device, "Index of the Vulkan device to use (see raystack info)");
     sub->add_flag("--validate", o->validate, "Enable the Vulkan validation layers; any message fails the render");
-    sub->add_flag("--stats", o->stats, "Print BVH statistics");
+    sub->add_flag("--stats", o->stats, "Print BVH, instancing and device memory statistics");
     sub->add_option("--exposure", o->exposure, "PNG only: exposure in stops")->check(CLI::Range(-20.0f, 20.0f));
     sub->add_option("--tonemap", o->tonemap, "PNG only: tone curve")
         ->check(CLI::IsMember({"none", "reinhard", "aces"}))

@@ -30,8 +30,14 @@ std::optional<glm::vec3> parse_color(const std::string& text)
     return std::nullopt;
 }
 
+void add_gltf_scene_option(CLI::App& sub, std::optional<std::uint32_t>& scene)
+{
+    sub.add_option("--scene", scene, "Index of the glTF scene to load (default: the file's `scene`, else 0)");
+}
+
 void add_scene_options(CLI::App& sub, SceneOptions& o)
 {
+    add_gltf_scene_option(sub, o.gltf_scene);
     sub.add_option("--environment", o.environment_map,
                    "Equirectangular environment map (.hdr or .exr, linear radiance) lighting the scene (path)")
         ->check(CLI::ExistingFile);

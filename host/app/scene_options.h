@@ -3,6 +3,7 @@
 // overrides it).
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -14,6 +15,7 @@
 namespace rs::app {
 
 struct SceneOptions {
+    std::optional<std::uint32_t> gltf_scene; // --scene N: which of a glTF file's scenes (load_scene)
     std::string environment_map;
     std::string environment_color; // "r,g,b" or one value for all three
     std::optional<float> environment_rotation_degrees;
@@ -22,6 +24,8 @@ struct SceneOptions {
 };
 
 void add_scene_options(CLI::App& sub, SceneOptions& o);
+// --scene N alone, for commands without the other scene options (view).
+void add_gltf_scene_option(CLI::App& sub, std::optional<std::uint32_t>& scene);
 
 // Applies the environment options given to the scene (before complete_scene, which asks whether the
 // environment lights it). Throws std::invalid_argument for a malformed colour.

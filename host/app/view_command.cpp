@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "app/commands.h"
+#include "app/scene_options.h"
 #include "render/integrators.h"
 #include "view/viewer.h"
 
@@ -15,6 +16,7 @@ Command add_view_command(CLI::App& app)
     auto no_overlay = std::make_shared<bool>(false);
     CLI::App* sub = app.add_subcommand("view", "Open a window whose image refines while the camera stands still");
     sub->add_option("scene", o->scene, "Scene file (.gltf, .glb, or .json: docs/scene-format.md)")->required();
+    add_gltf_scene_option(*sub, o->gltf_scene);
     sub->add_option("--width", o->width, "Window width in pixels (default 512, or from --height and the camera's aspect)")
         ->check(CLI::Range(1u, 16384u));
     sub->add_option("--height", o->height, "Window height in pixels (default from the width and the camera's aspect)")

@@ -16,6 +16,7 @@
 #include "bench/embree_tracer.h"
 #include "bench/gpu_tracer.h"
 #include "bench/inner_loop.h"
+#include "bench/path_bench.h"
 #include "bench/ray_batches.h"
 #include "bench/traced_scene.h"
 #include "bench/traversal_profile.h"
@@ -165,12 +166,16 @@ struct BatchFigures {
     std::size_t rays = 0;
     Measurement gpu, cpu, embree1_one, embree1_all, embree8_one, embree8_all;
     bool gpu_skipped = false;
+    Measurement gpu_rq; // trace_rays_rq.comp, where the device offers ray queries
+    bool gpu_rq_measured = false;
 };
 
 struct SceneSummary {
     std::string name;
     std::size_t triangles = 0;
     double build_ratio = 0.0; // raystack / Embree build seconds, all threads (0: no Embree)
+    double build_cpu_ratio = 0.0;   // the same for the CPU time of one-thread builds
+    double sah_vs_full_sweep = 1.0; // SAH cost of the binned build over the full sweep's
     std::vector<BatchFigures> batches;
 };
 
@@ -184,6 +189,9 @@ public:
 
 private:
     void bench_scene(const BenchScene& scene);
+    // The gpu-rq tracer, where the device offers ray queries: none elsewhere, or when a buffer is over a
+    // device limit (said and recorded).
+    std::unique_ptr<GpuTracer> make_ray_query_tracer(const TracedScene& traced, const std::function<json(json)>& with);
     void inner_loops();
     void summary();
     void correctness_failure(const std::string& what)
@@ -205,7 +213,9 @@ private:
 
 int Suite::run()
 {
-    context_ = std::make_unique<VulkanContext>(ContextOptions{options_.validate, options_.device});
+    ContextOptions context_options{options_.validate, options_.device};
+    context_options.ray_query = true; // the gpu-rq column, where the device offers it
+    context_ = std::make_unique<VulkanContext>(context_options);
     const DeviceInfo& d = context_->info();
     const std::string threads = std::to_string(threads_);
     report_.set_context("device", d.name);
@@ -216,6 +226,8 @@ int Suite::run()
     report_.set_context("date", now_utc());
     report_.set_context("command", options_.command);
     report_.set_context("load_average_at_start", load_average());
+    const char* ray_query = context_->ray_query_enabled() ? "offered" : "not offered by this device";
+    report_.set_context("ray_query", ray_query);
     report_.set_context("suite", options_.size == SuiteSize::full ? "full" : options_.size == SuiteSize::quick ? "quick" : "smoke");
     out_ << "raystack bench (" << (options_.size == SuiteSize::full ? "full" : options_.size == SuiteSize::quick ? "quick" : "smoke")
          << "), " << now_utc() << "\n"
@@ -228,9 +240,16 @@ int Suite::run()
          << "  figures: median [min..max] of repeats; '!' marks a spread over "
          << int(Measurement::spread_limit * 100) << "% of the median, too wide to trust\n"
          << "  'N thr' = " << threads << " threads; GPU = trace_rays.comp on the device; cpu = the same traversal as native "
-         << "C++ (host/bvh); embree1 = rtcIntersect1/rtcOccluded1, embree8 = rtcIntersect8/rtcOccluded8\n";
+         << "C++ (host/bvh); embree1 = rtcIntersect1/rtcOccluded1, embree8 = rtcIntersect8/rtcOccluded8\n"
+         << "  ray query: " << ray_query
+         << (context_->ray_query_enabled() ? " (gpu-rq = trace_rays_rq.comp on the driver's own acceleration structure "
+                                             "over the same triangles)"
+                                           : "")
+         << "\n";
 
-    for (const SceneSource& source : scene_sources(plan_, options_.size, log_)) {
+    const std::vector<SceneSource> sources =
+        options_.traversal ? scene_sources(plan_, options_.size, log_) : std::vector<SceneSource>{};
+    for (const SceneSource& source : sources) {
         if (!selected(source.name, options_.scenes))
             continue;
         log_ << "raystack bench: " << source.name << "\n";
@@ -241,14 +260,13 @@ int Suite::run()
             report_.add({{"scene", source.name}, {"kind", "scene"}, {"status", "skipped-load-error"}, {"note", e.what()}});
         }
     }
-    if (options_.scenes.empty())
+    if (options_.scenes.empty() && options_.traversal)
         inner_loops();
     summary();
 
-    // The place for the path tracer's figures (issue 7): samples/s at 512x512 and its error against the reference.
-    out_ << "\npath tracer samples/s (512x512, Cornell box and a 1M-triangle scene): pending, not measured by the "
-            "bench yet\n";
-    report_.add({{"kind", "path_tracer"}, {"status", "pending"}, {"note", "not measured by the bench yet"}});
+    // The path tracer's samples/s and its error against the shared reference, with Mitsuba 3 beside it.
+    if (options_.path_tracer)
+        run_path_bench(*context_, {options_.size, options_.scenes, options_.mitsuba_python}, report_, out_, log_);
     if (report_.wide_spreads() > 0)
         out_ << "\n" << report_.wide_spreads() << " figure(s) marked '!': their spread is too wide to trust (another load "
              << "on the machine?); rerun them\n";
@@ -273,20 +291,39 @@ void Suite::bench_scene(const BenchScene& scene)
     const double mtris = double(triangles) * 1e-6;
     const std::string name = scene.name;
     out_ << "\n== " << name << ": " << triangles << " triangles (" << scene.origin << ")\n";
-    SceneSummary summary{name, triangles, 0.0, {}};
+    SceneSummary summary{name, triangles};
 
     // BVH build: a fresh build per repeat, 1 thread and all threads.
     BvhBuildOptions one_thread;
     one_thread.threads = 1;
     BvhBuildOptions all_threads;
     all_threads.threads = int(threads_);
-    auto build_rate = [&](const BvhBuildOptions& o) {
-        return measure_rate(plan_.build_repeats, mtris, [&] { return wall_seconds([&] { (void)build_bvh(scene.positions, o); }); });
+    // One-thread builds also record their CPU time: on a loaded machine wall-clock time mostly measures the
+    // other processes, CPU time the build's own work (compared with Embree's below).
+    std::vector<double> cpu1;
+    auto build_rate = [&](const BvhBuildOptions& o, std::vector<double>* cpu) {
+        return measure_rate(plan_.build_repeats, mtris, [&] {
+            const double cpu_start = process_cpu_seconds();
+            const double seconds = wall_seconds([&] { (void)build_bvh(scene.positions, o); });
+            if (cpu)
+                cpu->push_back(process_cpu_seconds() - cpu_start);
+            return seconds;
+        });
     };
-    const Measurement build1 = build_rate(one_thread);
-    const Measurement buildn = build_rate(all_threads);
+    const Measurement build1 = build_rate(one_thread, &cpu1);
+    const Measurement buildn = build_rate(all_threads, nullptr);
     const TracedScene traced = prepare_scene(scene.positions, all_threads);
     const BvhStats stats = bvh_stats(traced.bvh);
+    // The quality yardstick: an exact SAH sweep at every node over the same triangles, its cost by the same
+    // formula (bvh_stats, default costs). Built once: it is a reference, not a contender.
+    BvhBuildOptions full_sweep;
+    full_sweep.builder = BvhBuilder::full_sweep;
+    Bvh sweep_bvh;
+    const Measurement build_sweep =
+        measure_rate(1, mtris, [&] { return wall_seconds([&] { sweep_bvh = build_bvh(scene.positions, full_sweep); }); });
+    const double sah_full_sweep = bvh_stats(sweep_bvh).sah_cost;
+    const double sah_vs_full_sweep = sah_full_sweep > 0.0 ? stats.sah_cost / sah_full_sweep : 1.0;
+    summary.sah_vs_full_sweep = sah_vs_full_sweep;
     const std::uint64_t trace_bytes = traced.bvh.nodes.size() * sizeof(gpu::BvhNode) + traced.triangles.size() * sizeof(gpu::Triangle);
     const double bytes_per_triangle = triangles ? double(trace_bytes) / double(triangles) : 0.0;
     json base{{"scene", name}, {"triangles", triangles}};
@@ -297,6 +334,9 @@ void Suite::bench_scene(const BenchScene& scene)
     };
     report_.add(with({{"kind", "build"}, {"tracer", "raystack"}, {"threads", 1}, {"unit", "Mtriangles/s"}}), build1);
     report_.add(with({{"kind", "build"}, {"tracer", "raystack"}, {"threads", threads_}, {"unit", "Mtriangles/s"}}), buildn);
+    report_.add(with({{"kind", "build"}, {"tracer", "raystack-full-sweep"}, {"threads", 1}, {"unit", "Mtriangles/s"}}),
+                build_sweep);
+    report_.add(with({{"kind", "build_cpu"}, {"tracer", "raystack"}, {"threads", 1}, {"unit", "s"}}), summarise(cpu1));
     report_.add(with({{"kind", "bvh"},
                       {"tracer", "raystack"},
                       {"nodes", stats.node_count},
@@ -304,6 +344,8 @@ void Suite::bench_scene(const BenchScene& scene)
                       {"depth", stats.depth},
                       {"mean_leaf_size", stats.mean_leaf_size},
                       {"sah_cost", stats.sah_cost},
+                      {"sah_cost_full_sweep", sah_full_sweep},
+                      {"sah_cost_vs_full_sweep", sah_vs_full_sweep},
                       {"device_bytes", trace_bytes},
                       {"device_bytes_per_triangle", bytes_per_triangle},
                       {"device_bytes_per_triangle_with_normals", bytes_per_triangle + double(sizeof(gpu::TriangleShading))}}));
@@ -313,9 +355,14 @@ void Suite::bench_scene(const BenchScene& scene)
     std::unique_ptr<EmbreeTracer> embree;
     if (embree_available()) {
         Measurement e1, en;
+        std::vector<double> embree_cpu1;
         {
             EmbreeTracer single(scene.positions, 1);
-            e1 = measure_rate(plan_.build_repeats, mtris, [&] { return single.rebuild(); });
+            e1 = measure_rate(plan_.build_repeats, mtris, [&] {
+                const double seconds = single.rebuild();
+                embree_cpu1.push_back(single.last_build_cpu_seconds());
+                return seconds;
+            });
         }
         embree = std::make_unique<EmbreeTracer>(scene.positions, threads_);
         en = measure_rate(plan_.build_repeats, mtris, [&] { return embree->rebuild(); });
@@ -326,20 +373,30 @@ void Suite::bench_scene(const BenchScene& scene)
         const double ratio1 = build1.median > 0 ? e1.median / build1.median : 0.0;
         report_.add(with({{"kind", "ratio"}, {"what", "build time raystack/embree"}, {"threads", 1}, {"value", ratio1}}));
         report_.add(with({{"kind", "ratio"}, {"what", "build time raystack/embree"}, {"threads", threads_}, {"value", summary.build_ratio}}));
+        const Measurement embree_cpu = summarise(embree_cpu1);
+        report_.add(with({{"kind", "build_cpu"}, {"tracer", "embree"}, {"threads", 1}, {"unit", "s"}}), embree_cpu);
+        summary.build_cpu_ratio = embree_cpu.median > 0.0 ? summarise(cpu1).median / embree_cpu.median : 0.0;
+        report_.add(with({{"kind", "ratio"}, {"what", "build cpu time raystack/embree"}, {"threads", 1}, {"value", summary.build_cpu_ratio}}));
         out_ << "; embree (medium) 1 thr " << format_measurement(e1) << ", " << threads_ << " thr " << format_measurement(en)
              << "\n         time ratio raystack/embree: 1 thr " << fixed(ratio1, 2) << "x, " << threads_ << " thr "
-             << fixed(summary.build_ratio, 2) << "x";
+             << fixed(summary.build_ratio, 2) << "x; CPU time 1 thr " << fixed(summary.build_cpu_ratio, 2) << "x";
         report_.add(with({{"kind", "memory"}, {"tracer", "embree"}, {"bytes", embree->scene_bytes()},
                           {"bytes_per_triangle", triangles ? double(embree->scene_bytes()) / double(triangles) : 0.0}}));
     }
     out_ << "\n  bvh    " << stats.node_count << " nodes, " << stats.leaf_count << " leaves (mean " << fixed(stats.mean_leaf_size, 2)
-         << "), depth " << stats.depth << ", SAH cost " << fixed(stats.sah_cost, 2) << "; device " << fixed(bytes_per_triangle, 1)
+         << "), depth " << stats.depth << ", SAH cost " << fixed(stats.sah_cost, 2) << " (" << fixed(sah_vs_full_sweep, 4)
+         << "x full sweep's " << fixed(sah_full_sweep, 2) << ", built in " << fixed(mtris / std::max(build_sweep.median, 1e-12), 3)
+         << " s)" << "; device " << fixed(bytes_per_triangle, 1)
          << " B/triangle for tracing (" << fixed(bytes_per_triangle + sizeof(gpu::TriangleShading), 1)
          << " with vertex normals)";
     if (embree)
         out_ << "; embree " << fixed(triangles ? double(embree->scene_bytes()) / double(triangles) : 0.0, 1)
              << " B/triangle (its whole scene, vertex and index copies included)";
     out_ << "\n";
+    if (options_.builds_only) { // --only build
+        summaries_.push_back(summary);
+        return;
+    }
 
     // Ray batches; secondary rays start where the CPU traversal finds the primary hits, so the batches do not
     // depend on the device.
@@ -359,8 +416,10 @@ void Suite::bench_scene(const BenchScene& scene)
         out_ << "  gpu    skipped-over-limit: " << gpu_skip << "\n";
         report_.add(with({{"kind", "trace"}, {"tracer", "raystack-gpu"}, {"status", "skipped-over-limit"}, {"note", gpu_skip}}));
     }
+    std::unique_ptr<GpuTracer> gpu_rq = make_ray_query_tracer(traced, with);
 
-    out_ << "  rays   Mrays/s          " << pad("gpu", 24) << pad("cpu " + std::to_string(threads_) + " thr", 24);
+    out_ << "  rays   Mrays/s          " << pad("gpu", 24) << (context_->ray_query_enabled() ? pad("gpu-rq", 24) : "")
+         << pad("cpu " + std::to_string(threads_) + " thr", 24);
     if (embree)
         out_ << pad("embree1 1 thr", 24) << pad("embree1 " + std::to_string(threads_) + " thr", 24) << pad("embree8 1 thr", 24)
              << pad("embree8 " + std::to_string(threads_) + " thr", 24) << "gpu/embree1  gpu/embree8";
@@ -389,6 +448,18 @@ void Suite::bench_scene(const BenchScene& scene)
             record("raystack-gpu", 0, f.gpu);
         } else {
             f.gpu_skipped = true;
+        }
+        std::vector<gpu::TraceHit> gpu_rq_hits;
+        if (gpu_rq) {
+            gpu_rq->set_rays(batch.rays);
+            gpu_rq->trace(batch.any_hit);
+            f.gpu_rq = measure_rate(plan_.trace_repeats, mrays, [&] { return gpu_rq->trace(batch.any_hit); });
+            f.gpu_rq_measured = true;
+            gpu_rq_hits = gpu_rq->hits();
+            record("raystack-gpu-rq", 0, f.gpu_rq);
+            if (gpu)
+                report_.add(with({{"kind", "ratio"}, {"what", "Mrays/s raystack-gpu-rq/raystack-gpu"}, {"rays", batch.name},
+                                  {"value", f.gpu_rq.median / std::max(f.gpu.median, 1e-12)}}));
         }
         std::vector<gpu::TraceHit> cpu_hits;
         f.cpu = measure_rate(plan_.cpu_repeats, mrays, [&] {
@@ -423,6 +494,17 @@ void Suite::bench_scene(const BenchScene& scene)
             agreement_lines.push_back(batch.name + " raystack-gpu vs raystack-cpu: " + a.summary());
             if (!a.acceptable() || a.other > 0)
                 correctness_failure(name + " " + batch.name + ": GPU kernel vs CPU traversal: " + a.summary());
+        }
+        // The driver's triangle test is its own: rays at edges and interval ends may go either way, but every
+        // other ray must agree.
+        if (gpu_rq) {
+            const Agreement a = compare_hits(batch.rays, gpu_rq_hits, cpu_hits, scene.positions, batch.any_hit, blockers);
+            report_.add(with({{"kind", "agreement"}, {"rays", batch.name}, {"tracer", "raystack-gpu-rq"}, {"reference", "raystack-cpu"},
+                              {"agree", a.agree}, {"ties", a.ties}, {"edges", a.edges}, {"ends", a.ends}, {"other", a.other},
+                              {"ray_count", a.rays}, {"agree_fraction", a.agree_fraction()}}));
+            agreement_lines.push_back(batch.name + " raystack-gpu-rq vs raystack-cpu: " + a.summary());
+            if (a.other > 0)
+                correctness_failure(name + " " + batch.name + ": ray-query kernel vs CPU traversal: " + a.summary());
         }
         if (embree) {
             std::vector<gpu::TraceHit> embree_hits, ignored;
@@ -469,7 +551,9 @@ void Suite::bench_scene(const BenchScene& scene)
         }
 
         out_ << "  " << pad(batch.name, 10) << " " << pad(std::to_string(f.rays), 8) << " "
-             << pad(f.gpu_skipped ? "skipped-over-limit" : format_measurement(f.gpu), 24) << pad(format_measurement(f.cpu), 24);
+             << pad(f.gpu_skipped ? "skipped-over-limit" : format_measurement(f.gpu), 24)
+             << (context_->ray_query_enabled() ? pad(f.gpu_rq_measured ? format_measurement(f.gpu_rq) : "skipped", 24) : "")
+             << pad(format_measurement(f.cpu), 24);
         if (embree) {
             out_ << pad(format_measurement(f.embree1_one), 24) << pad(format_measurement(f.embree1_all), 24)
                  << pad(format_measurement(f.embree8_one), 24) << pad(format_measurement(f.embree8_all), 24);
@@ -493,6 +577,30 @@ void Suite::bench_scene(const BenchScene& scene)
     for (const std::string& line : agreement_lines)
         out_ << "  check  " << line << "\n";
     summaries_.push_back(summary);
+}
+
+std::unique_ptr<GpuTracer> Suite::make_ray_query_tracer(const TracedScene& traced, const std::function<json(json)>& with)
+{
+    if (!context_->ray_query_enabled())
+        return nullptr;
+    std::unique_ptr<GpuTracer> tracer;
+    try {
+        // The driver builds its BVH in the constructor: timed once, with the triangle upload.
+        const double seconds =
+            wall_seconds([&] { tracer = std::make_unique<GpuTracer>(*context_, traced, TraceBackend::ray_query); });
+        const double triangles = double(traced.triangles.size());
+        report_.add(with({{"kind", "build"}, {"tracer", "driver-acceleration-structure"}, {"threads", 0},
+                          {"unit", "Mtriangles/s"}, {"device_bytes", tracer->scene_bytes()},
+                          {"device_bytes_per_triangle", double(tracer->scene_bytes()) / triangles}}),
+                    summarise({triangles * 1e-6 / std::max(seconds, 1e-12)}));
+        out_ << "  gpu-rq the driver's acceleration structure: built in " << fixed(seconds * 1e3, 1)
+             << " ms with the upload (once), " << fixed(double(tracer->scene_bytes()) / triangles, 1)
+             << " B/triangle for tracing (triangles + BLAS + TLAS)\n";
+    } catch (const DeviceLimitError& e) {
+        out_ << "  gpu-rq skipped-over-limit: " << e.what() << "\n";
+        report_.add(with({{"kind", "trace"}, {"tracer", "raystack-gpu-rq"}, {"status", "skipped-over-limit"}, {"note", e.what()}}));
+    }
+    return tracer;
 }
 
 void Suite::inner_loops()
@@ -525,14 +633,16 @@ void Suite::summary()
     if (summaries_.empty())
         return;
     out_ << "\n== summary: raystack GPU Mrays/s (ratio to Embree rtcIntersect1/rtcOccluded1 on " << threads_
-         << " threads); build time ratio raystack/embree on " << threads_ << " threads\n";
-    out_ << "  " << pad("scene", 26) << pad("triangles", 11) << pad("build", 8);
+         << " threads); build time ratio raystack/embree on " << threads_ << " threads, CPU time ratio of one-thread "
+         << "builds, SAH cost over the full sweep's\n";
+    out_ << "  " << pad("scene", 26) << pad("triangles", 11) << pad("build", 8) << pad("cpu 1", 8) << pad("SAH", 8);
     for (const char* n : {"primary", "incoherent", "diffuse", "shadow"})
         out_ << pad(n, 20);
     out_ << "\n";
     for (const SceneSummary& s : summaries_) {
         out_ << "  " << pad(s.name, 26) << pad(short_count(s.triangles), 11)
-             << pad(s.build_ratio > 0 ? fixed(s.build_ratio, 2) + "x" : "-", 8);
+             << pad(s.build_ratio > 0 ? fixed(s.build_ratio, 2) + "x" : "-", 8)
+             << pad(s.build_cpu_ratio > 0 ? fixed(s.build_cpu_ratio, 2) + "x" : "-", 8) << pad(fixed(s.sah_vs_full_sweep, 3), 8);
         for (const BatchFigures& f : s.batches) {
             std::string cell = f.gpu_skipped ? "over limit" : fixed(f.gpu.median, 2);
             if (!f.gpu_skipped && f.embree1_all.median > 0)

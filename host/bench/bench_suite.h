@@ -27,6 +27,10 @@ struct SuiteOptions {
     std::filesystem::path json;       // empty: no JSON file
     std::string command;              // the command line, for the record
     std::vector<std::string> scenes;  // run only the scenes whose name starts with one of these (empty: all)
+    bool traversal = true;            // the BVH build and ray batch part (--only traversal)
+    bool path_tracer = true;          // the path tracer part, path_bench.h (--only path)
+    bool builds_only = false;         // of the traversal part only the BVH builds, no ray batches (--only build)
+    std::string mitsuba_python;       // --mitsuba: a Python that imports mitsuba (path_bench.h)
 };
 
 // Prints the table on `out` and progress on `log`. Returns the exit code: 0, or 1 after a one-line

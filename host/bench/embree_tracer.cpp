@@ -11,6 +11,7 @@
 #include <embree3/rtcore.h>
 
 #include "bench/cpu_tracer.h"
+#include "bench/measurement.h"
 
 namespace rs::bench {
 
@@ -40,6 +41,7 @@ struct EmbreeTracer::State {
     bool robust = false;
     std::atomic<std::int64_t> bytes{0};
     std::string last_error;
+    double build_cpu_seconds = 0.0;
 
     void check(const char* what)
     {
@@ -129,12 +131,16 @@ double EmbreeTracer::rebuild()
     rtcAttachGeometry(s.scene, geometry);
     rtcReleaseGeometry(geometry);
     s.check("geometry");
+    const double cpu_start = process_cpu_seconds();
     const auto start = std::chrono::steady_clock::now();
     rtcCommitScene(s.scene);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    s.build_cpu_seconds = process_cpu_seconds() - cpu_start;
     s.check("rtcCommitScene");
     return seconds;
 }
+
+double EmbreeTracer::last_build_cpu_seconds() const { return state_->build_cpu_seconds; }
 
 std::uint64_t EmbreeTracer::scene_bytes() const { return std::uint64_t(std::max<std::int64_t>(state_->bytes.load(), 0)); }
 
@@ -222,6 +228,7 @@ std::string embree_description() { return "Embree not found at build time (Debia
 EmbreeTracer::EmbreeTracer(std::span<const glm::vec3>, unsigned, bool) { throw std::runtime_error(embree_description()); }
 EmbreeTracer::~EmbreeTracer() = default;
 double EmbreeTracer::rebuild() { return 0.0; }
+double EmbreeTracer::last_build_cpu_seconds() const { return 0.0; }
 std::uint64_t EmbreeTracer::scene_bytes() const { return 0; }
 double EmbreeTracer::trace(std::span<const gpu::TraceRay>, bool, EmbreeApi, unsigned, std::vector<gpu::TraceHit>&) const
 {

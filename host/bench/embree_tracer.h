@@ -39,6 +39,9 @@ public:
 
     // Rebuilds the scene from scratch (new scene object) and returns the seconds rtcCommitScene took.
     double rebuild();
+    // The CPU time of the process (all threads) during the last rtcCommitScene, seconds: with one build
+    // thread the build's own work, which a loaded machine does not inflate the way it does wall-clock time.
+    double last_build_cpu_seconds() const;
     // Bytes Embree allocated for the scene (its memory monitor), after the last build.
     std::uint64_t scene_bytes() const;
 

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cstdio>
 
 #include "gpu/vk_check.h"
 #include "render/renderer.h"
+#include "shared/ray_query_layout.h"
 
 namespace rs::bench {
 namespace {
@@ -26,10 +28,41 @@ void check_range(const VulkanContext& context, std::uint64_t bytes, const char* 
 }
 
 template <class T>
-Buffer storage(const VulkanContext& context, std::span<const T> values, const char* what)
+Buffer storage(const VulkanContext& context, std::span<const T> values, const char* what, VkBufferUsageFlags extra_usage = 0)
 {
     check_range(context, values.size_bytes(), what);
-    return make_device_buffer(context, std::as_bytes(values), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    return make_device_buffer(context, std::as_bytes(values), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | extra_usage);
+}
+
+// The ray-query backend's acceleration structures read the triangles' vertices straight from the triangle
+// buffer: v0, v1, v2 of gpu::Triangle lie 16 bytes apart, so triangle i's vertices are 3i .. 3i + 2 at
+// stride 16 (no index buffer).
+constexpr VkDeviceSize kVertexStride = offsetof(gpu::Triangle, v1) - offsetof(gpu::Triangle, v0);
+static_assert(offsetof(gpu::Triangle, v0) == 0 && kVertexStride == 16 &&
+              offsetof(gpu::Triangle, v2) - offsetof(gpu::Triangle, v1) == kVertexStride &&
+              sizeof(gpu::Triangle) == 3 * kVertexStride);
+
+VkBufferUsageFlags triangle_usage(TraceBackend backend)
+{
+    return backend == TraceBackend::ray_query
+               ? VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT
+               : 0;
+}
+
+// Only the BVH backend runs lib/hit_filter.glsl and the analytic shapes' intersection routines.
+TraceBackend checked(const VulkanContext& context, const TracedScene& scene, TraceBackend backend)
+{
+    if (backend != TraceBackend::ray_query)
+        return backend;
+    if (!context.ray_query_enabled())
+        throw GpuError("ray query: not offered by this device (" + context.info().name + ", " + context.info().driver_info + ")");
+    if (scene.triangles.empty())
+        throw GpuError("ray query backend: the scene has no triangles");
+    for (const gpu::Triangle& t : scene.triangles)
+        if ((t.flags & (gpu::RS_PRIMITIVE_KIND_MASK | gpu::RS_TRIANGLE_HIT_FILTERED)) != 0)
+            throw GpuError("ray query backend: triangle " + std::to_string(t.source) +
+                           " is an analytic shape or has a hit filter; only the BVH backend traces those");
+    return backend;
 }
 
 gpu::FrameParams frame_for(const TracedScene& scene)
@@ -42,27 +75,43 @@ gpu::FrameParams frame_for(const TracedScene& scene)
 
 } // namespace
 
-GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene)
+GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, TraceBackend backend)
     : context_(context),
+      backend_(checked(context, scene, backend)),
       frame_(context, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
              Buffer::Memory::device),
-      nodes_(storage(context, std::span<const gpu::BvhNode>(scene.bvh.nodes), "the BVH nodes")),
-      triangles_(storage(context, std::span<const gpu::Triangle>(scene.triangles), "the triangles")),
+      // The ray-query kernel reads no nodes: an empty buffer stands in for them.
+      nodes_(storage(context, backend == TraceBackend::bvh ? std::span<const gpu::BvhNode>(scene.bvh.nodes)
+                                                           : std::span<const gpu::BvhNode>(), "the BVH nodes")),
+      triangles_(storage(context, std::span<const gpu::Triangle>(scene.triangles), "the triangles", triangle_usage(backend))),
       unused_(context, 256, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, Buffer::Memory::device),
       timer_(context)
 {
     const gpu::FrameParams frame = frame_for(scene);
     upload(context_, frame_, std::as_bytes(std::span(&frame, 1)));
-    scene_bytes_ = scene.bvh.nodes.size() * sizeof(gpu::BvhNode) + scene.triangles.size() * sizeof(gpu::Triangle);
-    std::vector<VkDescriptorType> bindings(gpu::RS_TRACE_BINDING_COUNT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
+    const bool ray_query = backend == TraceBackend::ray_query;
+    std::vector<VkDescriptorType> bindings(ray_query ? gpu::RS_RAY_QUERY_TRACE_BINDING_COUNT : gpu::RS_TRACE_BINDING_COUNT,
+                                           VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
     bindings[gpu::RS_BINDING_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-    pipeline_ = std::make_unique<ComputePipeline>(context, "trace_rays", bindings, std::uint32_t(sizeof(gpu::DispatchParams)));
+    if (ray_query) {
+        blas_ = std::make_unique<AccelerationStructure>(AccelerationStructure::bottom_level(
+            context, triangles_, std::uint32_t(scene.triangles.size()), kVertexStride));
+        tlas_ = std::make_unique<AccelerationStructure>(AccelerationStructure::top_level(context, *blas_));
+        bindings[gpu::RS_BINDING_TRACE_TLAS] = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
+        scene_bytes_ = scene.triangles.size() * sizeof(gpu::Triangle) + blas_->bytes() + tlas_->bytes();
+    } else {
+        scene_bytes_ = scene.bvh.nodes.size() * sizeof(gpu::BvhNode) + scene.triangles.size() * sizeof(gpu::Triangle);
+    }
+    pipeline_ = std::make_unique<ComputePipeline>(context, ray_query ? "trace_rays_rq" : "trace_rays", bindings,
+                                                  std::uint32_t(sizeof(gpu::DispatchParams)));
     for (std::uint32_t b = 0; b < gpu::RS_BINDING_COUNT; ++b)
         if (b != gpu::RS_BINDING_FRAME)
             pipeline_->bind_buffer(b, unused_);
     pipeline_->bind_buffer(gpu::RS_BINDING_FRAME, frame_);
     pipeline_->bind_buffer(gpu::RS_BINDING_NODES, nodes_);
     pipeline_->bind_buffer(gpu::RS_BINDING_TRIANGLES, triangles_);
+    if (ray_query)
+        pipeline_->bind_acceleration_structure(gpu::RS_BINDING_TRACE_TLAS, tlas_->handle());
     set_rays({});
 }
 

@@ -1,5 +1,8 @@
-// The trace-only GPU kernel (shaders/trace_rays.comp) over a scene's BVH and a ray batch uploaded once:
-// each pass traces the whole batch, timed with GPU timestamps, and the hits can be read back.
+// The trace-only GPU kernel over a scene and a ray batch uploaded once: each pass traces the whole batch,
+// timed with GPU timestamps, and the hits can be read back. Two backends behind the same kernel body
+// (shaders/lib/trace_kernel.glsl): raystack's BVH (shaders/trace_rays.comp, the default) and, where the
+// device offers VK_KHR_ray_query, the driver's own acceleration structure built from the same triangles
+// (shaders/trace_rays_rq.comp).
 #pragma once
 
 #include <cstdint>
@@ -8,6 +11,7 @@
 #include <vector>
 
 #include "bench/traced_scene.h"
+#include "gpu/acceleration_structure.h"
 #include "gpu/buffer.h"
 #include "gpu/compute_pipeline.h"
 #include "gpu/vulkan_context.h"
@@ -15,11 +19,18 @@
 
 namespace rs::bench {
 
+enum class TraceBackend {
+    bvh,       // lib/traverse.glsl over raystack's nodes
+    ray_query, // lib/traverse_ray_query.glsl: needs context.ray_query_enabled()
+};
+
 class GpuTracer {
 public:
-    // Uploads the nodes and triangles. Throws DeviceLimitError (render/renderer.h) when a buffer exceeds the
-    // device's maxStorageBufferRange, GpuError otherwise.
-    GpuTracer(const VulkanContext& context, const TracedScene& scene);
+    // Uploads the nodes and triangles (ray_query: the triangles, and builds a BLAS over them and a TLAS with
+    // one instance). Throws DeviceLimitError (render/renderer.h) when a buffer exceeds the device's
+    // maxStorageBufferRange, GpuError otherwise (also for ray_query on a context without ray queries, or a
+    // scene with non-triangle primitives or filtered hits, which only the BVH backend traces).
+    GpuTracer(const VulkanContext& context, const TracedScene& scene, TraceBackend backend = TraceBackend::bvh);
 
     // Replaces the ray batch (one upload; every trace() after it reuses it).
     void set_rays(std::span<const gpu::TraceRay> rays);
@@ -29,18 +40,22 @@ public:
     std::vector<gpu::TraceHit> hits() const; // of the last trace()
     std::size_t ray_count() const { return ray_count_; }
 
-    // Bytes the traversal reads on the device: nodes and triangles.
+    // Bytes the traversal reads on the device: nodes and triangles (ray_query: triangles and both
+    // acceleration structures).
     std::uint64_t scene_bytes() const { return scene_bytes_; }
+    TraceBackend backend() const { return backend_; }
 
     // Rays in one submission, so that no submission runs long enough for a GPU watchdog.
     static constexpr std::uint32_t rays_per_submission = 1u << 18;
 
 private:
     const VulkanContext& context_;
+    TraceBackend backend_;
     Buffer frame_;
     Buffer nodes_;
     Buffer triangles_;
     Buffer unused_; // bound to the integrators' bindings that the kernel does not read
+    std::unique_ptr<AccelerationStructure> blas_, tlas_; // ray_query only
     std::unique_ptr<Buffer> rays_;
     std::unique_ptr<Buffer> hits_;
     std::unique_ptr<ComputePipeline> pipeline_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 
 namespace rs::bench {
 
@@ -35,6 +36,12 @@ double wall_seconds(const std::function<void()>& body)
     const auto start = std::chrono::steady_clock::now();
     body();
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+double process_cpu_seconds()
+{
+    // std::clock is the process' CPU time (C11 7.27.2.1; glibc: CLOCK_PROCESS_CPUTIME_ID, every thread).
+    return double(std::clock()) / double(CLOCKS_PER_SEC);
 }
 
 } // namespace rs::bench

@@ -25,4 +25,7 @@ Measurement measure_rate(int repeats, double work, const std::function<double()>
 // Seconds of wall-clock time that `body` takes.
 double wall_seconds(const std::function<void()>& body);
 
+// CPU time this process has used so far (every thread, user and system), seconds.
+double process_cpu_seconds();
+
 } // namespace rs::bench

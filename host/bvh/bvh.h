@@ -12,12 +12,23 @@
 
 namespace rs {
 
+enum class BvhBuilder {
+    binned,     // binned SAH (below): the default, multi-threaded
+    full_sweep, // exact SAH over every centroid split on 3 axes at every node: the quality reference for
+                // the binned build (bench's sah_cost_vs_full_sweep); one thread, O(n log n), bins ignored
+};
+
 struct BvhBuildOptions {
-    int bins = 32;              // SAH bins per axis and node
+    int bins = 128;             // SAH bins per axis at the largest nodes; a node of n primitives uses
+                                // clamp(n / 32, min(bins, 16), bins), and nodes of at most 16 an exact sweep
     int max_leaf_size = 8;      // a leaf never holds more triangles than this
     float traversal_cost = 1.0f; // SAH cost of visiting an inner node, relative to one triangle test
     float triangle_cost = 1.0f;
     int threads = 0;             // build threads (0: all hardware threads, at most 16); the tree is the same for any
+    // The deepest tree allowed (root = 1), clamped to [1, RS_BVH_STACK_SIZE]. The two levels of an instanced
+    // scene share one traversal stack, so their depths together must fit it (docs/instancing.md).
+    std::uint32_t max_depth = gpu::RS_BVH_STACK_SIZE;
+    BvhBuilder builder = BvhBuilder::binned;
 };
 
 struct Bvh {
@@ -34,7 +45,8 @@ struct Bvh {
 //    bounds min = max = 0, and prim_order is empty. Since count 0 otherwise marks an inner node, traversal
 //    must treat a one-node tree with count 0 (equivalently: zero triangles) as a miss.
 //  - Every leaf holds 1..max_leaf_size triangles, and the depth (root = 1) never exceeds
-//    gpu::RS_BVH_STACK_SIZE: where SAH splits would go deeper, median splits take over.
+//    options.max_depth: where SAH splits would go deeper, median splits take over. When even median splits
+//    cannot fit max_leaf_size-sized leaves in that depth, the build throws std::length_error.
 //  - bins is clamped to [2, 256] and max_leaf_size to at least 1.
 Bvh build_bvh(std::span<const glm::vec3> positions, const BvhBuildOptions& options = {});
 
@@ -46,7 +58,8 @@ struct PrimitiveBox {
 
 // The same build over primitives given by their boxes (prim_order indexes `boxes`); a box with a NaN or
 // infinite coordinate is left out like a non-finite triangle. For triangles it builds the same tree as the
-// overload above, which bounds each triangle by its vertices and calls this one.
+// overload above, which bounds each triangle by its vertices (as triangle_boxes does) while it makes its
+// primitive records.
 Bvh build_bvh(std::span<const PrimitiveBox> boxes, const BvhBuildOptions& options = {});
 
 // The boxes of triangles given by three vertices each; a triangle with a non-finite vertex gets an infinite

@@ -37,6 +37,11 @@ Buffer::Buffer(const VulkanContext& context, VkDeviceSize size, VkBufferUsageFla
     VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     alloc.allocationSize = req.size;
     alloc.memoryTypeIndex = *type;
+    // A buffer whose address shaders or acceleration-structure builds read needs memory allocated for it.
+    VkMemoryAllocateFlagsInfo address_flags{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_FLAGS_INFO};
+    address_flags.flags = VK_MEMORY_ALLOCATE_DEVICE_ADDRESS_BIT;
+    if (usage & VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT)
+        alloc.pNext = &address_flags;
     VkResult r = vkAllocateMemory(device_, &alloc, nullptr, &memory_);
     if (r != VK_SUCCESS) {
         vkDestroyBuffer(device_, buffer_, nullptr);

@@ -105,6 +105,22 @@ void ComputePipeline::bind_buffer(std::uint32_t binding, const Buffer& buffer)
     vkUpdateDescriptorSets(device_, 1, &write, 0, nullptr);
 }
 
+void ComputePipeline::bind_acceleration_structure(std::uint32_t binding, VkAccelerationStructureKHR structure)
+{
+    if (binding >= bindings_.size() || bindings_[binding] != VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR)
+        throw GpuError("descriptor binding " + std::to_string(binding) + " is not an acceleration structure");
+    VkWriteDescriptorSetAccelerationStructureKHR info{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
+    info.accelerationStructureCount = 1;
+    info.pAccelerationStructures = &structure;
+    VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    write.pNext = &info;
+    write.dstSet = set_;
+    write.dstBinding = binding;
+    write.descriptorCount = 1;
+    write.descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
+    vkUpdateDescriptorSets(device_, 1, &write, 0, nullptr);
+}
+
 void ComputePipeline::record_bind(VkCommandBuffer cmd, const void* push_constants) const
 {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);

@@ -23,6 +23,8 @@ public:
     ComputePipeline& operator=(const ComputePipeline&) = delete;
 
     void bind_buffer(std::uint32_t binding, const Buffer& buffer);
+    // For a binding of type VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR (ray queries).
+    void bind_acceleration_structure(std::uint32_t binding, VkAccelerationStructureKHR structure);
     // Binds the pipeline and its descriptor set and sets the push constants.
     void record_bind(VkCommandBuffer cmd, const void* push_constants) const;
 

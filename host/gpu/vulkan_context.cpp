@@ -85,7 +85,22 @@ DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index, VkSurfaceKHR surfa
     d.subgroup_size = subgroup.subgroupSize;
     d.timestamp_period_ns = props.properties.limits.timestampPeriod;
     d.descriptor_indexing = f12.runtimeDescriptorArray && f12.shaderStorageBufferArrayNonUniformIndexing;
-    d.ray_query = has_device_extension(pd, "VK_KHR_ray_query");
+    // The extension structures are chained only where the device has the extensions.
+    if (has_device_extension(pd, VK_KHR_RAY_QUERY_EXTENSION_NAME) &&
+        has_device_extension(pd, VK_KHR_ACCELERATION_STRUCTURE_EXTENSION_NAME) &&
+        has_device_extension(pd, VK_KHR_DEFERRED_HOST_OPERATIONS_EXTENSION_NAME)) {
+        VkPhysicalDeviceRayQueryFeaturesKHR rq{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_QUERY_FEATURES_KHR};
+        VkPhysicalDeviceAccelerationStructureFeaturesKHR as{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR, &rq};
+        VkPhysicalDeviceFeatures2 rq_features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &as};
+        vkGetPhysicalDeviceFeatures2(pd, &rq_features);
+        d.ray_query = rq.rayQuery && as.accelerationStructure && f12.bufferDeviceAddress;
+        VkPhysicalDeviceAccelerationStructurePropertiesKHR as_props{
+            VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_PROPERTIES_KHR};
+        VkPhysicalDeviceProperties2 rq_props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &as_props};
+        vkGetPhysicalDeviceProperties2(pd, &rq_props);
+        if (d.ray_query)
+            d.acceleration_structure_scratch_alignment = as_props.minAccelerationStructureScratchOffsetAlignment;
+    }
 
     std::optional<std::uint32_t> family = compute_queue_family(pd);
     d.has_compute_queue = family.has_value();
@@ -250,11 +265,28 @@ VulkanContext::VulkanContext(const ContextOptions& options)
         VkDeviceCreateInfo device_info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
         device_info.queueCreateInfoCount = 1;
         device_info.pQueueCreateInfos = &queue_info;
-        const char* swapchain_extension = VK_KHR_SWAPCHAIN_EXTENSION_NAME;
-        if (present) {
-            device_info.enabledExtensionCount = 1;
-            device_info.ppEnabledExtensionNames = &swapchain_extension;
+        std::vector<const char*> device_extensions;
+        if (present)
+            device_extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+        // Ray queries (VK_KHR_ray_query): acceleration structures are built from buffer device addresses, and
+        // VK_KHR_acceleration_structure requires VK_KHR_deferred_host_operations (its extension dependencies).
+        VkPhysicalDeviceVulkan12Features enable12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+        VkPhysicalDeviceAccelerationStructureFeaturesKHR enable_as{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR};
+        VkPhysicalDeviceRayQueryFeaturesKHR enable_rq{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_QUERY_FEATURES_KHR};
+        ray_query_enabled_ = options.ray_query && devices_[chosen_].ray_query;
+        if (ray_query_enabled_) {
+            device_extensions.push_back(VK_KHR_RAY_QUERY_EXTENSION_NAME);
+            device_extensions.push_back(VK_KHR_ACCELERATION_STRUCTURE_EXTENSION_NAME);
+            device_extensions.push_back(VK_KHR_DEFERRED_HOST_OPERATIONS_EXTENSION_NAME);
+            enable12.bufferDeviceAddress = VK_TRUE;
+            enable_as.accelerationStructure = VK_TRUE;
+            enable_rq.rayQuery = VK_TRUE;
+            enable12.pNext = &enable_as;
+            enable_as.pNext = &enable_rq;
+            device_info.pNext = &enable12;
         }
+        device_info.enabledExtensionCount = static_cast<std::uint32_t>(device_extensions.size());
+        device_info.ppEnabledExtensionNames = device_extensions.data();
         vk_check(vkCreateDevice(physical_device_, &device_info, nullptr, &device_), "vkCreateDevice");
         vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
 

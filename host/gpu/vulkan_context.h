@@ -23,6 +23,10 @@ struct ContextOptions {
     // presentation to the surface. Headless use leaves both empty and needs none of this.
     std::vector<std::string> surface_extensions;
     std::function<VkSurfaceKHR(VkInstance)> create_surface;
+    // Enable VK_KHR_ray_query with VK_KHR_acceleration_structure and buffer device address where the device
+    // offers all three (DeviceInfo::ray_query); elsewhere the context is made without them and
+    // ray_query_enabled() says so. Off by default: only the bench's ray-query tracer uses them.
+    bool ray_query = false;
 };
 
 // What raystack needs to know about a device, queried at run time rather than assumed.
@@ -42,7 +46,12 @@ struct DeviceInfo {
     bool presents = false;            // with a surface: a graphics + compute queue presents to it, and VK_KHR_swapchain
     bool timestamps = false;          // the compute queue supports timestamp queries
     bool descriptor_indexing = false; // runtimeDescriptorArray + non-uniform indexing of storage buffers
-    bool ray_query = false;           // VK_KHR_ray_query
+    // VK_KHR_ray_query, VK_KHR_acceleration_structure (+ VK_KHR_deferred_host_operations) and the features
+    // rayQuery, accelerationStructure and bufferDeviceAddress: what a ray-query trace kernel needs.
+    bool ray_query = false;
+    // VkPhysicalDeviceAccelerationStructurePropertiesKHR::minAccelerationStructureScratchOffsetAlignment
+    // (0 without ray_query).
+    std::uint32_t acceleration_structure_scratch_alignment = 0;
     std::uint64_t device_local_bytes = 0;
 };
 
@@ -64,6 +73,8 @@ public:
     const DeviceInfo& info() const { return devices_[chosen_]; }
     const std::vector<DeviceInfo>& devices() const { return devices_; }
     bool validating() const { return messenger_ != VK_NULL_HANDLE; }
+    // Ray queries were asked for (ContextOptions::ray_query) and the device has them: enabled on the device.
+    bool ray_query_enabled() const { return ray_query_enabled_; }
 
     // Warnings and errors the validation layers reported so far.
     std::uint32_t validation_messages() const { return validation_messages_.load(); }
@@ -91,6 +102,7 @@ private:
     VkCommandPool command_pool_ = VK_NULL_HANDLE;
     std::vector<DeviceInfo> devices_;
     std::size_t chosen_ = 0;
+    bool ray_query_enabled_ = false;
     std::atomic<std::uint32_t> validation_messages_{0};
 };
 

@@ -5,8 +5,10 @@
 #include <cmath>
 #include <limits>
 
+#include "packed/hit_filter.h"
 #include "packed/primitives.h"
 #include "scene/material.h"
+#include "shared/tangent_encoding.h"
 
 namespace rs {
 
@@ -73,10 +75,48 @@ std::vector<gpu::Emitter> build_emitters(const std::vector<gpu::Triangle>& trian
     return emitters;
 }
 
-PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options)
+void append_triangle(PackedScene& packed, const TriangleSoup& soup, std::uint32_t index, std::uint32_t source)
+{
+    gpu::Triangle t{};
+    t.v0 = soup.positions[3 * index + 0];
+    t.v1 = soup.positions[3 * index + 1];
+    t.v2 = soup.positions[3 * index + 2];
+    t.material = soup.materials[index];
+    t.source = source;
+    t.flags = gpu::RS_TRIANGLE_HAS_NORMALS;
+    packed.triangles.push_back(t);
+    gpu::TriangleShading s{};
+    // w: the vertex tangent, packed (shared/tangent_encoding.h); 0.0 when the mesh has none.
+    auto tangent = [&](int k) {
+        glm::vec4 t = soup.tangents[3 * index + std::size_t(k)];
+        return t.w == 0.0f ? 0.0f : gpu::encode_tangent(t);
+    };
+    s.n0 = glm::vec4(soup.normals[3 * index + 0], tangent(0));
+    s.n1 = glm::vec4(soup.normals[3 * index + 1], tangent(1));
+    s.n2 = glm::vec4(soup.normals[3 * index + 2], tangent(2));
+    packed.shading.push_back(s);
+    auto uv = [&](int k) { return glm::vec4(soup.texcoords0[3 * index + k], soup.texcoords1[3 * index + k]); };
+    packed.texcoords.push_back(gpu::TriangleTexcoords{uv(0), uv(1), uv(2)});
+}
+
+PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options, Instancing instancing)
 {
     PackedScene packed;
-    TriangleSoup soup = flatten(scene);
+    // Meshes placed more than once are stored once with their own BLAS (docs/instancing.md); the rest is
+    // flattened into the world BLAS as a scene without repeated meshes always is.
+    const std::vector<bool> instanced = instanced_meshes(scene, instancing);
+    std::vector<Instance> flattened;
+    std::size_t placements = 1;
+    for (const Instance& inst : scene.instances) {
+        if (!instanced[inst.mesh])
+            flattened.push_back(inst);
+        else
+            placements += invertible_placement(inst.object_to_world);
+    }
+    BvhBuildOptions world_options = options;
+    if (placements > 1)
+        world_options.max_depth = std::min(options.max_depth, blas_depth_limit(placements));
+    TriangleSoup soup = flatten(scene, flattened);
     auto start = std::chrono::steady_clock::now();
     std::vector<PrimitiveBox> boxes = triangle_boxes(soup.positions);
     for (const Shape& shape : scene.shapes) {
@@ -84,9 +124,9 @@ PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options)
         const float inf = std::numeric_limits<float>::infinity();
         boxes.push_back(b.empty() ? PrimitiveBox{glm::vec3(inf), glm::vec3(inf)} : PrimitiveBox{b.min, b.max});
     }
-    packed.bvh = build_bvh(std::span<const PrimitiveBox>(boxes), options);
+    packed.bvh = build_bvh(std::span<const PrimitiveBox>(boxes), world_options);
     double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    packed.bvh_stats = bvh_stats(packed.bvh, options);
+    packed.bvh_stats = bvh_stats(packed.bvh, world_options);
     packed.bvh_stats.build_seconds = seconds;
 
     packed.triangles.reserve(packed.bvh.prim_order.size());
@@ -104,28 +144,19 @@ PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options)
             packed.bounds.extend(b.max);
             continue;
         }
-        gpu::Triangle t{};
-        t.v0 = soup.positions[3 * source + 0];
-        t.v1 = soup.positions[3 * source + 1];
-        t.v2 = soup.positions[3 * source + 2];
-        t.material = soup.materials[source];
-        t.source = source;
-        t.flags = gpu::RS_TRIANGLE_HAS_NORMALS;
-        packed.triangles.push_back(t);
-        gpu::TriangleShading s{};
-        s.n0 = glm::vec4(soup.normals[3 * source + 0], 0.0f);
-        s.n1 = glm::vec4(soup.normals[3 * source + 1], 0.0f);
-        s.n2 = glm::vec4(soup.normals[3 * source + 2], 0.0f);
-        packed.shading.push_back(s);
-        auto uv = [&](int k) { return glm::vec4(soup.texcoords0[3 * source + k], soup.texcoords1[3 * source + k]); };
-        packed.texcoords.push_back(gpu::TriangleTexcoords{uv(0), uv(1), uv(2)});
+        append_triangle(packed, soup, source, source);
+        const gpu::Triangle& t = packed.triangles.back();
         packed.bounds.extend(t.v0);
         packed.bounds.extend(t.v1);
         packed.bounds.extend(t.v2);
     }
+    start = std::chrono::steady_clock::now();
+    add_instances(scene, instanced, options, packed);
+    packed.instancing.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     for (const Material& m : scene.materials)
         packed.materials.push_back(to_gpu_material(m));
     packed.textures = pack_textures(scene, packed.materials);
+    flag_hit_filtered(packed.triangles, packed.materials);
     for (const Light& l : scene.lights)
         packed.lights.push_back(to_gpu_light(l));
     packed.emitters = build_emitters(packed.triangles, packed.materials);
@@ -167,7 +198,8 @@ gpu::FrameParams make_frame_params(const Camera& camera, const PackedScene& pack
     f.ambient = glm::vec4(1.0f, 1.0f, 1.0f, 0.0f);
     f.lens = glm::vec4(camera.aperture_radius, camera.focus_distance, 0.0f, 0.0f);
     f.image = glm::uvec4(width, height, std::uint32_t(packed.lights.size()), std::uint32_t(packed.triangles.size()));
-    f.options = glm::uvec4(seed, jitter ? gpu::RS_FRAME_JITTER : 0u, std::uint32_t(packed.emitters.size()), 0u);
+    f.options = glm::uvec4(seed, jitter ? gpu::RS_FRAME_JITTER : 0u, std::uint32_t(packed.emitters.size()),
+                           std::uint32_t(packed.instancing.instances));
     f.environment = glm::vec4(packed.environment, 0.0f);
     f.tracing = glm::uvec4(tracing.max_depth, tracing.shadow_rays, tracing.glossy_rays, 0u);
     f.tracing_limits = glm::vec4(tracing.min_contribution, 0.0f, 0.0f, 0.0f);

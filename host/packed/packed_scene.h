@@ -7,6 +7,7 @@
 
 #include "bvh/bvh.h"
 #include "packed/environment_map.h"
+#include "packed/instancing.h"
 #include "packed/texture_packing.h"
 #include "packed/tracing_options.h"
 #include "scene/scene.h"
@@ -15,10 +16,14 @@
 namespace rs {
 
 struct PackedScene {
-    Bvh bvh;
-    BvhStats bvh_stats;                         // build_seconds measured here
+    Bvh bvh;                                    // nodes: the whole node array the shaders read (with instanced
+                                                // meshes: the top level, then the world BLAS, then one BLAS per
+                                                // instanced mesh, docs/instancing.md); prim_order: of the world BLAS
+    BvhStats bvh_stats;                         // of the world BLAS; build_seconds measured here
     std::vector<gpu::Triangle> triangles;       // leaf order: triangles[i] is primitive bvh.prim_order[i], which
-                                                // counts the flattened triangles, then Scene::shapes
+                                                // counts the flattened triangles, then Scene::shapes; after the
+                                                // world BLAS's, each instanced mesh's in object space (source: the
+                                                // triangle's index in its mesh)
     std::vector<gpu::TriangleShading> shading;  // same order
     std::vector<gpu::TriangleTexcoords> texcoords; // same order (zeros for analytic shapes)
     std::vector<gpu::Material> materials;
@@ -29,9 +34,16 @@ struct PackedScene {
     float environment_rotation = 0.0f;          // Scene::environment.rotation_y, radians
     EnvironmentMap environment_map;             // Scene::environment.map_path read and packed; empty for none
     PackedTextures textures;                    // texture records and texels, named by Material::textures
+    std::vector<gpu::Instance> instances;       // [0]: the world BLAS; then the instanced meshes' placements
+    InstancingStats instancing;                 // instances == 0: a single-level BVH
 };
 
-PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options = {});
+PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options = {},
+                       Instancing instancing = Instancing::automatic);
+
+// Appends soup triangle `index` (its vertices, material, vertex normals and tangents, texture coordinates)
+// to the primitive, shading and texcoord arrays, with Triangle::source = source.
+void append_triangle(PackedScene& packed, const TriangleSoup& soup, std::uint32_t index, std::uint32_t source);
 
 gpu::Light to_gpu_light(const Light& light);
 

@@ -1,5 +1,7 @@
 #include "packed/texture_packing.h"
 
+#include "packed/mip_chain.h"
+
 #include <cstring>
 #include <limits>
 
@@ -26,6 +28,7 @@ gpu::TextureRecord to_texture_record(const TextureRef& ref, const Texture& textu
         flags |= gpu::RS_TEXTURE_NEAREST;
     if (ref.texcoord == 1)
         flags |= gpu::RS_TEXTURE_TEXCOORD_1;
+    flags |= mip_level_count(texture.width, texture.height) << gpu::RS_TEXTURE_LEVELS_SHIFT;
     r.image = glm::uvec4(first_texel, texture.width, texture.height, flags);
     // glm::mat3 is column-major: row k of the transform is (m[0][k], m[1][k], m[2][k]).
     const glm::mat3& m = ref.transform;
@@ -49,16 +52,15 @@ PackedTextures pack_textures(const Scene& scene, std::vector<gpu::Material>& mat
         std::uint32_t& first = first_texel[std::size_t(ref.texture)];
         if (first == unplaced) {
             first = std::uint32_t(packed.texels.size());
-            packed.texels.resize(packed.texels.size() + n);
-            // Little-endian hosts: the bytes R, G, B, A become one uint with R in the low byte, as
-            // unpackUnorm4x8 reads it.
-            std::memcpy(packed.texels.data() + first, t.rgba.data(), 4 * n);
+            const std::vector<std::uint32_t> chain = build_mip_chain(t); // every level, level 0 first
+            packed.texels.insert(packed.texels.end(), chain.begin(), chain.end());
         }
         packed.records.push_back(to_texture_record(ref, t, first));
         return std::uint32_t(packed.records.size() - 1);
     };
     for (std::size_t i = 0; i < materials.size(); ++i) {
         materials[i].textures = glm::uvec4(gpu::RS_TEXTURE_NONE);
+        materials[i].clearcoat_textures = glm::uvec4(gpu::RS_TEXTURE_NONE);
         if (i >= scene.materials.size())
             continue;
         const Material& m = scene.materials[i];
@@ -67,6 +69,9 @@ PackedTextures pack_textures(const Scene& scene, std::vector<gpu::Material>& mat
         materials[i].textures.y = record(m.metallic_roughness_texture);
         materials[i].textures.z = record(m.normal_texture);
         materials[i].textures.w = record(m.emissive_texture);
+        materials[i].clearcoat_textures.x = record(m.clearcoat_texture);
+        materials[i].clearcoat_textures.y = record(m.clearcoat_roughness_texture);
+        materials[i].clearcoat_textures.z = record(m.clearcoat_normal_texture);
     }
     return packed;
 }

@@ -37,13 +37,14 @@ Irradiance light_at(const gpu::Light& light, glm::vec3 p)
 
 glm::vec3 shade(const PackedScene& scene, const gpu::FrameParams& frame, glm::vec3 origin, glm::vec3 dir)
 {
-    std::optional<Hit> hit = trace_closest(scene.bvh, scene.triangles, Ray{origin, dir});
+    std::optional<Hit> hit = trace_closest(scene_bvh(scene), Ray{origin, dir});
     if (!hit)
         return glm::vec3(0.0f);
-    const gpu::Triangle& tri = scene.triangles[hit->triangle];
-    const gpu::TriangleShading& sh = scene.shading[hit->triangle];
+    const WorldHit world = world_hit(scene, *hit); // the primitive in world space (instances, docs/instancing.md)
+    const gpu::Triangle& tri = world.primitive;
+    const gpu::TriangleShading& sh = world.shading;
     const gpu::Material& m = scene.materials[tri.material];
-    glm::vec3 b = hit->bary;
+    glm::vec3 b = world.bary;
     glm::vec3 p, ng;
     gpu::surface_point(tri, b, p, ng); // also the analytic primitives (their normal is the geometric one)
     glm::vec3 ns = ng;
@@ -66,7 +67,7 @@ glm::vec3 shade(const PackedScene& scene, const gpu::FrameParams& frame, glm::ve
         float n_l = glm::dot(ns, e.to_light);
         if (n_l <= 0.0f || glm::dot(ng, e.to_light) <= 0.0f || e.value == glm::vec3(0.0f))
             continue;
-        if (trace_any(scene.bvh, scene.triangles, Ray{shadow_origin, e.to_light, 0.0f, e.distance * (1.0f - 1e-5f)}))
+        if (trace_any(scene_bvh(scene), Ray{shadow_origin, e.to_light, 0.0f, e.distance * (1.0f - 1e-5f)}))
             continue;
         glm::vec3 r = glm::reflect(-e.to_light, ns);
         float v_r = std::max(glm::dot(-dir, r), 0.0f);

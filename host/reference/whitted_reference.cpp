@@ -80,7 +80,7 @@ public:
             Branch b = stack.back();
             stack.pop_back();
             ++rays;
-            std::optional<Hit> hit = trace_closest(scene_.bvh, scene_.triangles, Ray{b.origin, b.direction});
+            std::optional<Hit> hit = trace_closest(scene_bvh(scene_), Ray{b.origin, b.direction});
             if (!hit) {
                 L += b.weight * glm::vec3(frame_.environment);
                 continue;
@@ -265,13 +265,15 @@ private:
 
     ShadingPoint shading_point(const Hit& hit, glm::vec3 dir) const
     {
-        const gpu::Triangle& prim = scene_.triangles[hit.triangle];
+        const WorldHit world = world_hit(scene_, hit); // the primitive in world space (docs/instancing.md)
+        const gpu::Triangle& prim = world.primitive;
+        const glm::vec3 bary = world.bary;
         ShadingPoint sp;
-        gpu::surface_point(prim, hit.bary, sp.p, sp.ng);
+        gpu::surface_point(prim, bary, sp.p, sp.ng);
         sp.ns = sp.ng;
         if (prim.flags & gpu::RS_TRIANGLE_HAS_NORMALS) {
-            const gpu::TriangleShading& sh = scene_.shading[hit.triangle];
-            glm::vec3 n = glm::vec3(sh.n0) * hit.bary.x + glm::vec3(sh.n1) * hit.bary.y + glm::vec3(sh.n2) * hit.bary.z;
+            const gpu::TriangleShading& sh = world.shading;
+            glm::vec3 n = glm::vec3(sh.n0) * bary.x + glm::vec3(sh.n1) * bary.y + glm::vec3(sh.n2) * bary.z;
             if (glm::length(n) > 0.0f)
                 sp.ns = glm::normalize(n);
         }
@@ -340,7 +342,7 @@ private:
             if (n_l <= 0.0f || glm::dot(sp.ng, l) <= 0.0f || !positive(E))
                 continue;
             ++rays;
-            if (trace_any(scene_.bvh, scene_.triangles, Ray{shadow_origin, l, 0.0f, distance * (1.0f - 1e-5f)}))
+            if (trace_any(scene_bvh(scene_), Ray{shadow_origin, l, 0.0f, distance * (1.0f - 1e-5f)}))
                 continue;
             L += phong(l, n_l) * E;
         }
@@ -390,7 +392,7 @@ private:
             glm::vec3 segment = end - origin;
             float length = glm::length(segment);
             ++rays;
-            if (trace_any(scene_.bvh, scene_.triangles, Ray{origin, segment / length, 0.0f, length}))
+            if (trace_any(scene_bvh(scene_), Ray{origin, segment / length, 0.0f, length}))
                 continue;
             float pdf = (e.pmf / total) / e.area;
             sum += phong(l, n_l) * glm::vec3(em.emission) * (cos_y / (d2 * pdf));

@@ -50,6 +50,7 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
       texture_records_(storage_buffer(context, scene.textures.records, "texture records")),
       texels_(storage_buffer(context, scene.textures.texels, "textures (RGBA8 texels, docs/textures.md)")),
       texcoords_(storage_buffer(context, scene.texcoords, "texture coordinates")),
+      instances_(storage_buffer(context, scene.instances, "instances")),
       counters_(context, sizeof(gpu::RenderCounters),
                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                 Buffer::Memory::device),
@@ -72,10 +73,22 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
     pipeline_->bind_buffer(gpu::RS_BINDING_TEXTURES, texture_records_);
     pipeline_->bind_buffer(gpu::RS_BINDING_TEXELS, texels_);
     pipeline_->bind_buffer(gpu::RS_BINDING_TEXCOORDS, texcoords_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_INSTANCES, instances_);
     allocate_accumulation(frame);
     pipeline_->bind_buffer(gpu::RS_BINDING_COUNTERS, counters_);
     upload(context_, counters_, zeros(sizeof(gpu::RenderCounters)));
     restart(frame);
+}
+
+std::vector<Renderer::DeviceBuffer> Renderer::device_buffers() const
+{
+    return {{"frame", frame_buffer_.size()},         {"nodes", nodes_.size()},
+            {"triangles", triangles_.size()},        {"shading", shading_.size()},
+            {"texcoords", texcoords_.size()},        {"instances", instances_.size()},
+            {"materials", materials_.size()},        {"lights", lights_.size()},
+            {"emitters", emitters_.size()},          {"environment", environment_.size()},
+            {"texture records", texture_records_.size()}, {"texels", texels_.size()},
+            {"accumulation", accumulation_ ? accumulation_->size() : 0}, {"counters", counters_.size()}};
 }
 
 void Renderer::restart(const gpu::FrameParams& frame)

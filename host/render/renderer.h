@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "gpu/buffer.h"
 #include "gpu/compute_pipeline.h"
@@ -57,6 +58,12 @@ public:
 
     Image mean() const; // the accumulated mean radiance per pixel
     RenderCounts counts() const;
+    // Every device buffer this renderer holds, by name, with its size in bytes (`raystack render --stats`).
+    struct DeviceBuffer {
+        const char* name;
+        std::uint64_t bytes;
+    };
+    std::vector<DeviceBuffer> device_buffers() const;
 
     // Pixel-samples one submission may hold, so that no submission runs long enough for a GPU watchdog.
     static constexpr std::uint32_t samples_per_submission = 1u << 18;
@@ -76,6 +83,7 @@ private:
     Buffer texture_records_; // shared/texture_layout.h
     Buffer texels_;
     Buffer texcoords_;
+    Buffer instances_;       // the two-level BVH's placements (docs/instancing.md)
     std::uint32_t max_samples_per_dispatch_ = 1u << 16; // samples_per_dispatch() (integrators.h)
     std::optional<Buffer> accumulation_; // reallocated by restart for a larger image
     Buffer counters_;

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <string_view>
@@ -19,22 +20,31 @@
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
+#include "scene/gltf_attributes.h"
 #include "scene/gltf_textures.h"
+#include "scene/mesh_tangents.h"
 
 namespace rs {
 namespace {
 
-// Extensions this loader understands. Of KHR_materials_volume only thicknessFactor > 0 is read: it marks a
-// transmissive mesh as a closed solid that refracts rather than an infinitely thin wall (the path tracer's
-// BSDF, shaders/shared/bsdf.h); its attenuation is not read.
-constexpr std::array<std::string_view, 7> supported_extensions = {
-    "KHR_lights_punctual",   "KHR_materials_emissive_strength", "KHR_materials_specular",
-    "KHR_materials_ior",     "KHR_materials_transmission",      "KHR_materials_volume",
-    "KHR_texture_transform",
+// Extensions this loader understands (docs/materials.md). KHR_materials_volume: thicknessFactor > 0 marks a
+// mesh as a closed solid whose transmission refracts rather than an infinitely thin wall, and its
+// attenuation absorbs light inside it (the path tracer); thicknessTexture is not read, since the path
+// tracer measures path lengths itself. KHR_materials_clearcoat: factors and all three textures.
+constexpr std::array<std::string_view, 8> supported_extensions = {
+    "KHR_lights_punctual",     "KHR_materials_emissive_strength", "KHR_materials_specular",
+    "KHR_materials_ior",       "KHR_materials_transmission",      "KHR_materials_volume",
+    "KHR_materials_clearcoat", "KHR_texture_transform",
 };
+
+// Extensions of the geometry: KHR_mesh_quantization widens the accessor formats of POSITION, NORMAL, TANGENT
+// and TEXCOORD_n to (normalized) integers (gltf_attributes.h).
+constexpr std::array<std::string_view, 1> geometry_extensions = {"KHR_mesh_quantization"};
 
 bool is_supported(std::string_view extension)
 {
+    if (std::find(geometry_extensions.begin(), geometry_extensions.end(), extension) != geometry_extensions.end())
+        return true;
     return std::find(supported_extensions.begin(), supported_extensions.end(), extension) != supported_extensions.end();
 }
 
@@ -140,8 +150,9 @@ const tinygltf::Value* extension(const tinygltf::ExtensionMap& extensions, const
 
 class Loader {
 public:
-    Loader(const tinygltf::Model& model, std::string file, std::ostream& warnings)
-        : model_(model), file_(std::move(file)), warnings_(warnings), textures_(model, file_, warnings, scene_.textures)
+    Loader(const tinygltf::Model& model, std::string file, std::ostream& warnings, std::optional<std::uint32_t> scene = std::nullopt)
+        : model_(model), file_(std::move(file)), warnings_(warnings), textures_(model, file_, warnings, scene_.textures),
+          requested_scene_(scene)
     {
     }
 
@@ -162,7 +173,7 @@ public:
             scene_.materials.push_back(fallback);
         }
         if (scene_.triangle_count() == 0)
-            throw SceneError(file_ + ": no triangles in the default scene");
+            throw SceneError(file_ + ": no triangles in " + (requested_scene_ ? item("scenes", *requested_scene_) : "the default scene"));
         return std::move(scene_);
     }
 
@@ -191,9 +202,80 @@ private:
         for (const std::string& name : model_.extensionsRequired)
             if (!is_supported(name))
                 throw SceneError(file_ + ": extensionsRequired: extension " + name + " is not supported");
-        for (const std::string& name : model_.extensionsUsed)
+        for (const std::string& name : extensions_in_use())
             if (!is_supported(name))
                 warn("extension " + name + " is not supported; ignoring it");
+    }
+
+    // Every extension the file names, once each, in order of first appearance: extensionsUsed, then the
+    // extensions objects of the file's properties, since files do not always declare what they use.
+    std::vector<std::string> extensions_in_use() const
+    {
+        std::vector<std::string> names;
+        auto add = [&](const std::string& name) {
+            if (std::find(names.begin(), names.end(), name) == names.end())
+                names.push_back(name);
+        };
+        auto add_all = [&](const tinygltf::ExtensionMap& map) {
+            for (const auto& entry : map)
+                add(entry.first);
+        };
+        for (const std::string& name : model_.extensionsUsed)
+            add(name);
+        add_all(model_.extensions);
+        for (const tinygltf::Scene& x : model_.scenes)
+            add_all(x.extensions);
+        for (const tinygltf::Node& x : model_.nodes)
+            add_all(x.extensions);
+        for (const tinygltf::Mesh& x : model_.meshes) {
+            add_all(x.extensions);
+            for (const tinygltf::Primitive& p : x.primitives)
+                add_all(p.extensions);
+        }
+        for (const tinygltf::Material& x : model_.materials) {
+            add_all(x.extensions);
+            add_all(x.pbrMetallicRoughness.extensions);
+            add_all(x.pbrMetallicRoughness.baseColorTexture.extensions);
+            add_all(x.pbrMetallicRoughness.metallicRoughnessTexture.extensions);
+            add_all(x.normalTexture.extensions);
+            add_all(x.occlusionTexture.extensions);
+            add_all(x.emissiveTexture.extensions);
+        }
+        for (const tinygltf::Texture& x : model_.textures)
+            add_all(x.extensions);
+        for (const tinygltf::Image& x : model_.images)
+            add_all(x.extensions);
+        for (const tinygltf::Sampler& x : model_.samplers)
+            add_all(x.extensions);
+        for (const tinygltf::Camera& x : model_.cameras)
+            add_all(x.extensions);
+        for (const tinygltf::Accessor& x : model_.accessors)
+            add_all(x.extensions);
+        for (const tinygltf::BufferView& x : model_.bufferViews)
+            add_all(x.extensions);
+        for (const tinygltf::Buffer& x : model_.buffers)
+            add_all(x.extensions);
+        return names;
+    }
+
+    // A textureInfo inside a material extension, which tinygltf leaves as JSON: index, texCoord, scale (of
+    // a normalTextureInfo) and its own extensions (KHR_texture_transform).
+    TextureRef extension_texture(const tinygltf::Value& e, const char* key, const std::string& place)
+    {
+        if (!e.IsObject() || !e.Has(key) || !e.Get(key).IsObject())
+            return {};
+        const tinygltf::Value& info = e.Get(key);
+        tinygltf::ExtensionMap extensions;
+        if (info.Has("extensions") && info.Get("extensions").IsObject())
+            for (const std::string& name : info.Get("extensions").Keys())
+                extensions[name] = info.Get("extensions").Get(name);
+        // Out-of-range numbers become INT_MAX, which reference() reports as out of range.
+        auto integer = [&](const char* name, double fallback) {
+            double v = number(info, name, fallback);
+            return v >= -1.0 && v < 2147483647.0 ? static_cast<int>(v) : std::numeric_limits<int>::max();
+        };
+        return textures_.reference(integer("index", -1.0), integer("texCoord", 0.0), extensions, false,
+                                   static_cast<float>(number(info, "scale", 1.0)), place + "." + key);
     }
 
     Material convert_material(const tinygltf::Material& m, std::size_t index)
@@ -221,10 +303,37 @@ private:
         if (const tinygltf::Value* e = extension(m.extensions, "KHR_materials_transmission"))
             r.transmission = static_cast<float>(number(*e, "transmissionFactor", 0.0));
         // KHR_materials_volume: thicknessFactor 0 (its default) means thin-walled, anything more a volume.
-        if (const tinygltf::Value* e = extension(m.extensions, "KHR_materials_volume"))
-            r.volume = number(*e, "thicknessFactor", 0.0) > 0.0;
+        if (const tinygltf::Value* e = extension(m.extensions, "KHR_materials_volume")) {
+            const std::string at = item("materials", index) + ".extensions.KHR_materials_volume";
+            r.thickness = std::max(static_cast<float>(number(*e, "thicknessFactor", 0.0)), 0.0f);
+            r.volume = r.thickness > 0.0f;
+            r.attenuation_color = glm::clamp(vec3(*e, "attenuationColor", glm::vec3(1.0f)), 0.0f, 1.0f);
+            const double d = number(*e, "attenuationDistance", std::numeric_limits<double>::infinity());
+            if (d > 0.0)
+                r.attenuation_distance = static_cast<float>(d);
+            else
+                warn(at + ".attenuationDistance: " + std::to_string(d) + " is not > 0; taking no attenuation");
+        }
+        if (const tinygltf::Value* e = extension(m.extensions, "KHR_materials_clearcoat")) {
+            const std::string at = item("materials", index) + ".extensions.KHR_materials_clearcoat";
+            r.clearcoat = std::clamp(static_cast<float>(number(*e, "clearcoatFactor", 0.0)), 0.0f, 1.0f);
+            r.clearcoat_roughness = std::clamp(static_cast<float>(number(*e, "clearcoatRoughnessFactor", 0.0)), 0.0f, 1.0f);
+            r.clearcoat_texture = extension_texture(*e, "clearcoatTexture", at);
+            r.clearcoat_roughness_texture = extension_texture(*e, "clearcoatRoughnessTexture", at);
+            r.clearcoat_normal_texture = extension_texture(*e, "clearcoatNormalTexture", at);
+        }
         r.double_sided = m.doubleSided;
         const std::string place = item("materials", index);
+        r.cull_back_faces = !m.doubleSided;
+        if (m.alphaMode == "MASK")
+            r.alpha_mode = Material::AlphaMode::mask;
+        else if (m.alphaMode == "BLEND")
+            r.alpha_mode = Material::AlphaMode::blend;
+        else if (!m.alphaMode.empty() && m.alphaMode != "OPAQUE")
+            warn(place + ".alphaMode: unknown mode \"" + m.alphaMode + "\"; rendering it OPAQUE");
+        r.alpha_cutoff = static_cast<float>(m.alphaCutoff);
+        if (!(r.alpha_cutoff >= 0.0f)) // 3.9.4: alphaCutoff MUST be >= 0
+            fail(place + ".alphaCutoff", "expected a number >= 0, got " + std::to_string(m.alphaCutoff));
         r.base_color_texture = textures_.reference(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
                                                    pbr.baseColorTexture.extensions, true, 1.0f,
                                                    place + ".pbrMetallicRoughness.baseColorTexture");
@@ -293,8 +402,12 @@ private:
     {
         std::vector<int> r;
         const std::size_t n = model_.nodes.size();
-        if (model_.defaultScene >= 0 || !model_.scenes.empty()) {
-            int s = std::max(model_.defaultScene, 0);
+        if (requested_scene_ && *requested_scene_ >= model_.scenes.size())
+            fail("--scene " + std::to_string(*requested_scene_),
+                 "out of range: the file has " + std::to_string(model_.scenes.size()) + " scene" + (model_.scenes.size() == 1 ? "" : "s") +
+                     (model_.scenes.empty() ? "" : " (0 to " + std::to_string(model_.scenes.size() - 1) + ")"));
+        if (requested_scene_ || model_.defaultScene >= 0 || !model_.scenes.empty()) {
+            int s = requested_scene_ ? int(*requested_scene_) : std::max(model_.defaultScene, 0);
             check_index(s, model_.scenes.size(), "scenes", "scene");
             const std::vector<int>& nodes = model_.scenes[static_cast<std::size_t>(s)].nodes;
             for (std::size_t i = 0; i < nodes.size(); ++i) {
@@ -545,48 +658,65 @@ private:
         return {b.data.data() + v.byteOffset, v.byteLength, v.byteStride};
     }
 
-    std::vector<glm::vec3> read_vec3(int index, const std::string& place, const char* semantic) const
+    bool quantization() const
     {
-        check_index(index, model_.accessors.size(), "accessors", place);
-        auto i = static_cast<std::size_t>(index);
-        const tinygltf::Accessor& a = model_.accessors[i];
-        if (a.type != TINYGLTF_TYPE_VEC3 || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
-            fail(place + " (" + item("accessors", i) + ")", std::string(semantic) + " must be float VEC3, is " +
-                                                              component_name(a.componentType) + " " + type_name(a.type));
-        std::vector<unsigned char> bytes = gather(i, 12, true);
-        std::vector<glm::vec3> r(a.count);
-        if (!bytes.empty())
-            std::memcpy(r.data(), bytes.data(), bytes.size());
+        const std::vector<std::string>& used = model_.extensionsUsed;
+        return std::find(used.begin(), used.end(), "KHR_mesh_quantization") != used.end();
+    }
+
+    // Why accessor `index` cannot hold vertex attribute `name` (gltf_attributes.h), or "" when it can.
+    std::string format_problem(std::size_t index, const std::string& name, AttributeSemantic semantic) const
+    {
+        const tinygltf::Accessor& a = model_.accessors[index];
+        if (attribute_format_allowed(semantic, a.type, a.componentType, a.normalized, quantization()))
+            return {};
+        std::string is = (a.normalized && a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT ? "normalized " : "") +
+                         component_name(a.componentType) + " " + type_name(a.type);
+        std::string r = name + " must be " + allowed_attribute_formats(semantic, quantization()) + ", is " + is;
+        if (!quantization() && attribute_format_allowed(semantic, a.type, a.componentType, a.normalized, true))
+            r += " (that format needs the KHR_mesh_quantization extension, which the file does not use)";
         return r;
     }
 
-    // TEXCOORD_n (3.7.2.1): float, or normalized unsigned byte / short VEC2 (value / 255 or / 65535).
-    // Any other type is a warning and the mesh goes without this set (nullopt).
-    std::optional<std::vector<glm::vec2>> read_texcoords(int index, const std::string& place) const
+    // Vertex attribute `name` of accessor `index` as floats (components beyond its type read 0, 3.11
+    // decoding of integers), with its format checked: a format the semantic does not allow is an error when
+    // `required`, else one warning (ending in `consequence`) and nullopt.
+    std::optional<std::vector<glm::vec4>> read_attribute(int index, const std::string& place, const std::string& name,
+                                                         AttributeSemantic semantic, bool required,
+                                                         const std::string& consequence) const
     {
         check_index(index, model_.accessors.size(), "accessors", place);
         auto i = static_cast<std::size_t>(index);
         const tinygltf::Accessor& a = model_.accessors[i];
-        std::size_t component = a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT            ? 4
-                                : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
-                                : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE  ? 1
-                                                                                            : 0;
-        if (a.type != TINYGLTF_TYPE_VEC2 || component == 0 || (component < 4 && !a.normalized)) {
-            warn(place + " (" + item("accessors", i) + ") is " + component_name(a.componentType) + " " + type_name(a.type) +
-                 ", not float or normalized unsigned VEC2; ignoring it");
+        if (std::string problem = format_problem(i, name, semantic); !problem.empty()) {
+            if (required)
+                fail(place + " (" + item("accessors", i) + ")", problem);
+            warn(place + " (" + item("accessors", i) + "): " + problem + "; " + consequence);
             return std::nullopt;
         }
-        std::vector<unsigned char> bytes = gather(i, 2 * component, true);
-        std::vector<glm::vec2> r(a.count);
+        const std::size_t size = component_bytes(a.componentType), n = component_count(a.type);
+        std::vector<unsigned char> bytes = gather(i, n * size, true);
+        std::vector<glm::vec4> r(a.count, glm::vec4(0.0f));
         for (std::size_t k = 0; k < a.count; ++k)
-            for (std::size_t c = 0; c < 2; ++c) {
-                const unsigned char* p = bytes.data() + (2 * k + c) * component;
-                if (component == 4)
-                    std::memcpy(&r[k][int(c)], p, 4);
-                else
-                    r[k][int(c)] = float(read_index(p, component)) / (component == 1 ? 255.0f : 65535.0f);
-            }
+            for (std::size_t c = 0; c < n; ++c)
+                r[k][int(c)] = decode_component(bytes.data() + (k * n + c) * size, a.componentType, a.normalized);
         return r;
+    }
+
+    std::vector<glm::vec3> read_positions(int index, const std::string& place) const
+    {
+        std::vector<glm::vec4> v = *read_attribute(index, place, "POSITION", AttributeSemantic::position, true, "");
+        return std::vector<glm::vec3>(v.begin(), v.end());
+    }
+
+    // TEXCOORD_n (3.7.2.1): a format the semantic does not allow is a warning and the mesh goes without this
+    // set (nullopt).
+    std::optional<std::vector<glm::vec2>> read_texcoords(int index, const std::string& place, const std::string& name) const
+    {
+        std::optional<std::vector<glm::vec4>> v = read_attribute(index, place, name, AttributeSemantic::texcoord, false, "ignoring it");
+        if (!v)
+            return std::nullopt;
+        return std::vector<glm::vec2>(v->begin(), v->end());
     }
 
     std::vector<std::uint32_t> read_indices(int index, const std::string& place) const
@@ -644,7 +774,7 @@ private:
             warn(place + ": no POSITION attribute; skipping the primitive");
             return;
         }
-        std::vector<glm::vec3> positions = read_vec3(pos_it->second, place + ".attributes.POSITION", "POSITION");
+        std::vector<glm::vec3> positions = read_positions(pos_it->second, place + ".attributes.POSITION");
         const std::size_t nv = positions.size();
 
         std::vector<std::uint32_t> indices;
@@ -699,7 +829,7 @@ private:
             auto it = prim.attributes.find(name);
             if (it == prim.attributes.end())
                 continue;
-            std::optional<std::vector<glm::vec2>> t = read_texcoords(it->second, place + ".attributes." + name);
+            std::optional<std::vector<glm::vec2>> t = read_texcoords(it->second, place + ".attributes." + name, name);
             if (!t)
                 continue;
             if (t->size() != nv)
@@ -707,29 +837,84 @@ private:
             uv[set] = std::move(*t);
             has_uv[set] = true;
         }
+        // COLOR_0 (3.7.2.1), RGB (alpha 1) or RGBA: kept on the mesh, not rendered yet.
+        std::optional<std::vector<glm::vec4>> colors;
+        if (auto it = prim.attributes.find("COLOR_0"); it != prim.attributes.end()) {
+            colors = read_attribute(it->second, place + ".attributes.COLOR_0", "COLOR_0", AttributeSemantic::color, false, "ignoring it");
+            if (colors && colors->size() != nv)
+                fail(place, "COLOR_0 has " + std::to_string(colors->size()) + " elements but POSITION has " + std::to_string(nv));
+            if (colors && model_.accessors[std::size_t(it->second)].type == TINYGLTF_TYPE_VEC3)
+                for (glm::vec4& c : *colors)
+                    c.w = 1.0f;
+        }
+
+        std::optional<std::vector<glm::vec3>> normals;
+        if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
+            std::optional<std::vector<glm::vec4>> n =
+                read_attribute(it->second, place + ".attributes.NORMAL", "NORMAL", AttributeSemantic::normal, false, "computing flat normals");
+            if (n && n->size() != nv)
+                fail(place, "NORMAL has " + std::to_string(n->size()) + " elements but POSITION has " + std::to_string(nv));
+            if (n)
+                normals = std::vector<glm::vec3>(n->begin(), n->end());
+        }
+
+        // TANGENT (3.7.2.1): xyz renormalised, w the handedness. Without NORMAL it MUST be ignored (the flat
+        // normals are computed); when a normal-mapped primitive lacks it, or has unusable ones, tangents are
+        // generated as MikkTSpace does (mesh_tangents.h) from the texture coordinates of the normal texture.
+        std::optional<std::vector<glm::vec4>> tangents;
+        if (auto it = prim.attributes.find("TANGENT"); it != prim.attributes.end() && normals) {
+            tangents = read_attribute(it->second, place + ".attributes.TANGENT", "TANGENT", AttributeSemantic::tangent, false,
+                                      "generating tangents where a normal texture needs them");
+            if (tangents && tangents->size() != nv)
+                fail(place, "TANGENT has " + std::to_string(tangents->size()) + " elements but POSITION has " + std::to_string(nv));
+            std::size_t broken = 0;
+            for (std::size_t i = 0; tangents && i < nv; ++i) {
+                glm::vec4& t = (*tangents)[i];
+                float len = glm::length(glm::vec3(t));
+                if (!(len > 1e-20f) || !std::isfinite(len) || !std::isfinite(t.w)) {
+                    if (vertex_ok[i])
+                        ++broken;
+                    t = glm::vec4(0.0f);
+                    continue;
+                }
+                t = glm::vec4(glm::vec3(t) / len, t.w < 0.0f ? -1.0f : 1.0f);
+            }
+            if (broken > 0) {
+                warn(place + ": " + std::to_string(broken) + " zero or non-finite tangent" + (broken > 1 ? "s" : "") +
+                     "; generating the primitive's tangents where a normal texture needs them");
+                tangents.reset();
+            }
+        }
+        const Material* mat = material < scene_.materials.size() ? &scene_.materials[material] : nullptr;
+        const TextureRef* normal_map = mat && mat->normal_texture.present()             ? &mat->normal_texture
+                                       : mat && mat->clearcoat_normal_texture.present() ? &mat->clearcoat_normal_texture
+                                                                                        : nullptr;
+        const bool generate = !tangents && normal_map && normal_map->texcoord < 2 && has_uv[normal_map->texcoord];
+        const std::size_t first_vertex = mesh.positions.size(), first_triangle = mesh.triangles.size();
+        auto finish = [&]() {
+            if (generate)
+                generate_tangents(mesh, first_vertex, first_triangle, normal_map->texcoord);
+        };
+
+        // Per-vertex arrays a mesh keeps when some primitive has them, defaults for the vertices of those
+        // that have not (texture coordinates (0, 0), no tangent, white).
         std::array<std::vector<glm::vec2>*, 2> mesh_uv{&mesh.texcoords0, &mesh.texcoords1};
         for (int set = 0; set < 2; ++set)
             if (has_uv[set] && mesh_uv[set]->size() < mesh.positions.size())
                 mesh_uv[set]->resize(mesh.positions.size(), glm::vec2(0.0f)); // earlier primitives without the set
+        if (tangents && mesh.tangents.size() < mesh.positions.size())
+            mesh.tangents.resize(mesh.positions.size(), glm::vec4(0.0f));
+        if (colors && mesh.colors.size() < mesh.positions.size())
+            mesh.colors.resize(mesh.positions.size(), glm::vec4(1.0f));
         auto push_uv = [&](std::size_t vertex) {
             for (int set = 0; set < 2; ++set)
                 if (has_uv[set] || !mesh_uv[set]->empty())
                     mesh_uv[set]->push_back(has_uv[set] ? uv[set][vertex] : glm::vec2(0.0f));
+            if (tangents || !mesh.tangents.empty())
+                mesh.tangents.push_back(tangents && normals ? (*tangents)[vertex] : glm::vec4(0.0f));
+            if (colors || !mesh.colors.empty())
+                mesh.colors.push_back(colors ? (*colors)[vertex] : glm::vec4(1.0f));
         };
-
-        std::optional<std::vector<glm::vec3>> normals;
-        if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
-            check_index(it->second, model_.accessors.size(), "accessors", place + ".attributes.NORMAL");
-            const tinygltf::Accessor& a = model_.accessors[static_cast<std::size_t>(it->second)];
-            if (a.type == TINYGLTF_TYPE_VEC3 && a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) {
-                normals = read_vec3(it->second, place + ".attributes.NORMAL", "NORMAL");
-                if (normals->size() != nv)
-                    fail(place, "NORMAL has " + std::to_string(normals->size()) + " elements but POSITION has " + std::to_string(nv));
-            } else {
-                warn(place + ": NORMAL is " + component_name(a.componentType) + " " + type_name(a.type) +
-                     ", not float VEC3; computing flat normals");
-            }
-        }
 
         if (!normals) {
             // 3.7.2.1: without normals, client implementations MUST calculate flat normals; every
@@ -748,6 +933,7 @@ private:
                 mesh.triangles.emplace_back(first, first + 1, first + 2);
                 mesh.triangle_materials.push_back(material);
             }
+            finish();
             return;
         }
 
@@ -790,6 +976,7 @@ private:
             mesh.triangles.emplace_back(remap[t.x], remap[t.y], remap[t.z]);
             mesh.triangle_materials.push_back(material);
         }
+        finish();
     }
 
     std::uint32_t material_index(int material, const std::string& place)
@@ -808,6 +995,7 @@ private:
     Scene scene_;
     GltfTextures textures_;
     std::vector<int> mesh_of_gltf_mesh_;
+    std::optional<std::uint32_t> requested_scene_; // --scene N; else the default scene
     bool needs_default_material_ = false;
     bool warned_skin_ = false;
     bool warned_morph_ = false;
@@ -874,7 +1062,7 @@ std::string abbreviated(std::string line)
 
 } // namespace
 
-Scene load_gltf(const std::filesystem::path& path, std::ostream& warnings)
+Scene load_gltf(const std::filesystem::path& path, std::ostream& warnings, std::optional<std::uint32_t> scene)
 {
     const std::string file = path.string();
     std::error_code ec;
@@ -924,7 +1112,7 @@ Scene load_gltf(const std::filesystem::path& path, std::ostream& warnings)
     for (std::string line; std::getline(lines, line);)
         if (!first_line(line).empty())
             warnings << file << ": " << abbreviated(first_line(line)) << '\n';
-    return Loader(model, file, warnings).load();
+    return Loader(model, file, warnings, scene).load();
 }
 
 } // namespace rs

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -517,6 +518,16 @@ private:
                           << " are not used (a native scene places only its meshes)\n";
             MeshFile mf;
             const std::uint32_t material_base = std::uint32_t(scene_.materials.size());
+            // The file's materials index its own textures; here they follow the scene's earlier ones.
+            const std::int32_t texture_base = std::int32_t(scene_.textures.size());
+            for (Material& m : loaded.materials)
+                for (TextureRef* ref : {&m.base_color_texture, &m.metallic_roughness_texture, &m.normal_texture,
+                                        &m.emissive_texture, &m.occlusion_texture, &m.clearcoat_texture,
+                                        &m.clearcoat_roughness_texture, &m.clearcoat_normal_texture})
+                    if (ref->present())
+                        ref->texture += texture_base;
+            scene_.textures.insert(scene_.textures.end(), std::make_move_iterator(loaded.textures.begin()),
+                                   std::make_move_iterator(loaded.textures.end()));
             scene_.materials.insert(scene_.materials.end(), loaded.materials.begin(), loaded.materials.end());
             mf.first_mesh = std::uint32_t(scene_.meshes.size());
             mf.mesh_count = std::uint32_t(loaded.meshes.size());

@@ -3,57 +3,64 @@
 #include <algorithm>
 #include <cmath>
 
+#include "shared/hit_filter.h"
+#include "shared/texture_layout.h"
+
 namespace rs {
 
-float phong_exponent(float roughness)
+float phong_exponent(float roughness) { return gpu::phong_exponent_for_roughness(roughness); }
+
+glm::vec4 volume_record(const Material& m)
 {
-    float r = std::clamp(roughness, 0.0f, 1.0f);
-    float alpha2 = r * r * r * r;
-    // Compared before dividing so that roughness 0 (a mirror) reaches the upper clamp without an infinity.
-    if (alpha2 <= 2.0f / (max_phong_exponent + 2.0f))
-        return max_phong_exponent;
-    return std::clamp(2.0f / alpha2 - 2.0f, min_phong_exponent, max_phong_exponent);
+    if (!m.volume)
+        return glm::vec4(0.0f);
+    // Beer-Lambert: white light becomes attenuation_color after attenuation_distance, so
+    // sigma_a = -ln(attenuation_color) / attenuation_distance per channel.
+    glm::vec3 sigma(0.0f);
+    if (m.attenuation_distance > 0.0f && std::isfinite(m.attenuation_distance))
+        for (int c = 0; c < 3; ++c) {
+            const float color = std::clamp(m.attenuation_color[c], 0.0f, 1.0f);
+            sigma[c] = color > 0.0f ? std::min(-std::log(color) / m.attenuation_distance, max_absorption) : max_absorption;
+        }
+    return glm::vec4(sigma, m.thickness > 0.0f ? m.thickness : 1.0f);
 }
 
 gpu::Material to_gpu_material(const Material& m)
 {
-    const glm::vec3 base = glm::clamp(m.base_color, 0.0f, 1.0f);
-    const float metallic = std::clamp(m.metallic, 0.0f, 1.0f);
-    const float transmission = std::clamp(m.transmission, 0.0f, 1.0f);
-    const float specular = std::clamp(m.specular, 0.0f, 1.0f);
     const float ior = std::max(m.ior, 0.0f);
-
-    const float f0 = ((ior - 1.0f) / (ior + 1.0f)) * ((ior - 1.0f) / (ior + 1.0f));
-    const glm::vec3 f0_dielectric = glm::min(f0 * glm::max(m.specular_color, 0.0f), glm::vec3(1.0f));
-    const float layer = specular * std::max({f0_dielectric.r, f0_dielectric.g, f0_dielectric.b});
-
-    const glm::vec3 ks = glm::mix(specular * f0_dielectric, base, metallic);
-    const glm::vec3 kd = base * (1.0f - metallic) * (1.0f - transmission) * (1.0f - layer);
-    const glm::vec3 ka = ambient_fraction * glm::min(kd + ks, glm::vec3(1.0f));
+    // The mapping itself is shared with the shaders, which apply it again after texturing.
+    const gpu::ClassicTerms c = gpu::classic_terms(m.base_color, m.metallic, m.roughness, m.specular, m.specular_color,
+                                                   m.transmission, m.ior);
 
     gpu::Material g{};
-    g.ambient = glm::vec4(ka, 0.0f);
-    g.diffuse = glm::vec4(kd, phong_exponent(m.roughness));
-    g.specular = glm::vec4(ks, 0.0f);
+    g.ambient = glm::vec4(c.ka, 0.0f);
+    g.diffuse = glm::vec4(c.kd, c.q);
+    g.specular = glm::vec4(c.ks, 0.0f);
     g.emission = glm::vec4(glm::max(m.emission, 0.0f), 0.0f);
-    g.base_color = glm::vec4(base, std::clamp(m.alpha, 0.0f, 1.0f));
-    g.pbr = glm::vec4(metallic, std::clamp(m.roughness, 0.0f, 1.0f), specular, transmission);
+    g.base_color = glm::vec4(glm::clamp(m.base_color, 0.0f, 1.0f), std::clamp(m.alpha, 0.0f, 1.0f));
+    g.pbr = glm::vec4(std::clamp(m.metallic, 0.0f, 1.0f), std::clamp(m.roughness, 0.0f, 1.0f),
+                      std::clamp(m.specular, 0.0f, 1.0f), std::clamp(m.transmission, 0.0f, 1.0f));
     g.specular_color = glm::vec4(glm::max(m.specular_color, 0.0f), -1.0f);
-    g.transmission.w = ior;
+    g.reflection = glm::vec4(c.k_refl, c.lobe);
+    g.transmission = glm::vec4(c.k_trans, ior);
     g.flags.x = m.double_sided ? gpu::RS_MATERIAL_DOUBLE_SIDED : 0u;
-    if (transmission > 0.0f && !m.volume)
-        g.flags.x |= gpu::RS_MATERIAL_THIN_WALLED;
-
-    const float q = phong_exponent(m.roughness);
-    const float lobe = q >= max_phong_exponent ? 0.0f : q;
-    const float reflects = q >= min_glossy_exponent ? 1.0f : 0.0f;
-    if (metallic > 0.0f) {
-        g.reflection = glm::vec4(reflects * ks, lobe);
-    } else {
-        g.reflection = glm::vec4(reflects * specular * glm::max(m.specular_color, 0.0f), lobe);
-        g.transmission = glm::vec4(transmission * base, ior);
+    if (c.fresnel > 0.0f)
         g.flags.x |= gpu::RS_MATERIAL_FRESNEL;
-    }
+    if (g.pbr.w > 0.0f && !m.volume)
+        g.flags.x |= gpu::RS_MATERIAL_THIN_WALLED;
+    // Alpha modes and culling act in the traversal (shaders/lib/hit_filter.glsl, docs/textures.md). A
+    // transmissive surface is never culled: light leaves a closed glass mesh through its back faces.
+    if (m.alpha_mode == Material::AlphaMode::mask)
+        g.flags.x |= gpu::RS_MATERIAL_ALPHA_MASK;
+    else if (m.alpha_mode == Material::AlphaMode::blend)
+        g.flags.x |= gpu::RS_MATERIAL_ALPHA_BLEND;
+    g.flags.y = gpu::alpha_cutoff_bits(m.alpha_cutoff);
+    if (m.cull_back_faces && !m.double_sided && !(g.pbr.w > 0.0f))
+        g.flags.x |= gpu::RS_MATERIAL_CULL_BACK_FACES;
+
+    g.volume = volume_record(m);
+    g.clearcoat = glm::vec4(std::clamp(m.clearcoat, 0.0f, 1.0f), std::clamp(m.clearcoat_roughness, 0.0f, 1.0f), 0.0f, 0.0f);
+    g.clearcoat_textures = glm::uvec4(gpu::RS_TEXTURE_NONE); // pack_textures sets them
 
     if (m.classic) {
         const ClassicMaterial& c = *m.classic;

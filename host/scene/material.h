@@ -41,8 +41,9 @@
 //
 //   Emission is emitted radiance (emissiveFactor x KHR_materials_emissive_strength); the
 //   RS_MATERIAL_DOUBLE_SIDED flag says whether the back face emits too (3.9.5: double-sided materials
-//   light both faces). The glTF parameters themselves are copied for the path tracer. base_color's alpha
-//   and the alpha mode are not mapped: everything renders opaque.
+//   light both faces). The glTF parameters themselves are copied for the path tracer. The alpha mode,
+//   alphaCutoff and doubleSided's back-face culling become RS_MATERIAL_* flags that the traversal reads
+//   (shaders/lib/hit_filter.glsl, docs/textures.md).
 //
 // Reflection and transmission for whitted (k_refl, k_trans, the glossy lobe, Fresnel mode)
 //   A metal (metallic > 0) reflects its ks as a constant k_refl: glTF's metal Fresnel has F0 = base_color,
@@ -68,19 +69,26 @@
 #pragma once
 
 #include "scene/scene.h"
+#include "shared/classic_terms.h"
 #include "shared/layout.h"
 
 namespace rs {
 
-inline constexpr float ambient_fraction = 0.05f;
-inline constexpr float min_phong_exponent = 1.0f;
-inline constexpr float max_phong_exponent = 10000.0f;
-inline constexpr float min_glossy_exponent = 4.0f;
+// The mapping below is written once, in shaders/shared/classic_terms.h, which the shaders share.
+inline constexpr float ambient_fraction = gpu::RS_AMBIENT_FRACTION;
+inline constexpr float min_phong_exponent = gpu::RS_MIN_PHONG_EXPONENT;
+inline constexpr float max_phong_exponent = gpu::RS_MAX_PHONG_EXPONENT;
+inline constexpr float min_glossy_exponent = gpu::RS_MIN_GLOSSY_EXPONENT;
 
 // Phong exponent equivalent to glTF roughness r: 2 / alpha^2 - 2 with alpha = r^2, clamped.
 float phong_exponent(float roughness);
 
 gpu::Material to_gpu_material(const Material& material);
+
+// KHR_materials_volume as gpu::Material::volume: the absorption coefficient sigma_a per channel (m^-1, at
+// most max_absorption) and the thickness (1 for a volume without one, 0 for no volume).
+inline constexpr float max_absorption = 1e30f;
+glm::vec4 volume_record(const Material& material);
 
 // glTF roughness whose phong_exponent() is q (the inverse below the clamp).
 float roughness_for_exponent(float q);

@@ -52,16 +52,36 @@ Bounds shape_bounds(const Shape& s)
     return b;
 }
 
-TriangleSoup flatten(const Scene& scene)
+namespace {
+// A tangent lies in the surface, so it transforms by the linear part itself (not the normals' inverse
+// transpose). A mirroring transform flips cross(N, T) against the transformed bitangent, so w flips with it.
+glm::vec4 world_tangent(const glm::mat3& linear, bool mirrored, glm::vec4 t)
+{
+    if (t.w == 0.0f)
+        return glm::vec4(0.0f);
+    glm::vec3 v = linear * glm::vec3(t);
+    float len = glm::length(v);
+    if (!(len > 0.0f) || !std::isfinite(len))
+        return glm::vec4(0.0f);
+    return glm::vec4(v / len, (t.w < 0.0f) != mirrored ? -1.0f : 1.0f);
+}
+} // namespace
+
+TriangleSoup flatten(const Scene& scene) { return flatten(scene, scene.instances); }
+
+TriangleSoup flatten(const Scene& scene, std::span<const Instance> instances)
 {
     TriangleSoup soup;
-    std::size_t n = scene.triangle_count();
+    std::size_t n = 0;
+    for (const Instance& inst : instances)
+        n += scene.meshes[inst.mesh].triangles.size();
     soup.positions.reserve(3 * n);
     soup.normals.reserve(3 * n);
     soup.texcoords0.reserve(3 * n);
     soup.texcoords1.reserve(3 * n);
+    soup.tangents.reserve(3 * n);
     soup.materials.reserve(n);
-    for (const Instance& inst : scene.instances) {
+    for (const Instance& inst : instances) {
         const Mesh& mesh = scene.meshes[inst.mesh];
         // Normals transform with the inverse transpose of the linear part; a mirroring transform
         // (negative determinant) flips the winding, so the vertex order is swapped to keep the front face.
@@ -70,6 +90,7 @@ TriangleSoup flatten(const Scene& scene)
         bool mirrored = glm::determinant(linear) < 0.0f;
         const bool has_uv0 = mesh.texcoords0.size() == mesh.positions.size();
         const bool has_uv1 = mesh.texcoords1.size() == mesh.positions.size();
+        const bool has_tangents = mesh.tangents.size() == mesh.positions.size();
         std::vector<glm::vec3> world_p(mesh.positions.size());
         std::vector<glm::vec3> world_n(mesh.positions.size());
         for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
@@ -87,6 +108,7 @@ TriangleSoup flatten(const Scene& scene)
                 soup.normals.push_back(world_n[tri[k]]);
                 soup.texcoords0.push_back(has_uv0 ? mesh.texcoords0[tri[k]] : glm::vec2(0.0f));
                 soup.texcoords1.push_back(has_uv1 ? mesh.texcoords1[tri[k]] : glm::vec2(0.0f));
+                soup.tangents.push_back(has_tangents ? world_tangent(linear, mirrored, mesh.tangents[tri[k]]) : glm::vec4(0.0f));
             }
             soup.materials.push_back(mesh.triangle_materials[t]);
         }

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -74,13 +75,25 @@ struct Material {
     float transmission = 0.0f;      // KHR_materials_transmission
     bool volume = false;            // KHR_materials_volume with thicknessFactor > 0: the mesh is a closed solid
                                     // whose transmission refracts; otherwise a thin wall that does not bend light
+    float thickness = 0.0f;         // KHR_materials_volume thicknessFactor (object-space metres; > 0 with `volume`)
+    glm::vec3 attenuation_color{1.0f};  // KHR_materials_volume: the colour white light becomes after
+    float attenuation_distance = std::numeric_limits<float>::infinity(); // this distance (m) in the medium
+    float clearcoat = 0.0f;             // KHR_materials_clearcoat clearcoatFactor; 0: no coat
+    float clearcoat_roughness = 0.0f;   // clearcoatRoughnessFactor
     glm::vec3 emission{0.0f};       // emitted radiance: emissiveFactor x KHR_materials_emissive_strength
     bool double_sided = false;
+    bool cull_back_faces = false;   // glTF doubleSided false (3.9.6): back faces are not rendered (docs/textures.md)
+    enum class AlphaMode { opaque, mask, blend }; // glTF alphaMode (3.9.4)
+    AlphaMode alpha_mode = AlphaMode::opaque;
+    float alpha_cutoff = 0.5f;      // MASK: alpha below it is no surface
     TextureRef base_color_texture;         // sRGB; multiplies base_color and alpha
     TextureRef metallic_roughness_texture; // linear; B multiplies metallic, G roughness
     TextureRef normal_texture;             // linear tangent-space normal map, scale in TextureRef::scale
     TextureRef emissive_texture;           // sRGB; multiplies emission
     TextureRef occlusion_texture;          // linear, R; read but unused (a path tracer computes occlusion)
+    TextureRef clearcoat_texture;          // linear, R multiplies clearcoat
+    TextureRef clearcoat_roughness_texture; // linear, G multiplies clearcoat_roughness
+    TextureRef clearcoat_normal_texture;   // linear tangent-space normal map of the coat, scale in TextureRef::scale
     std::optional<ClassicMaterial> classic; // native scene files; glTF materials leave it empty
     std::optional<Checker> checker;
 };
@@ -92,6 +105,9 @@ struct Mesh {
     std::vector<glm::vec3> normals; // one unit normal per position (computed by the loader when absent)
     std::vector<glm::vec2> texcoords0; // TEXCOORD_0, one per position, or empty when the mesh has none
     std::vector<glm::vec2> texcoords1; // TEXCOORD_1, likewise
+    std::vector<glm::vec4> tangents;   // xyz unit tangent, w handedness +-1 (glTF TANGENT, or generated for
+                                       // normal maps: mesh_tangents.h); w = 0: none. One per position, or empty
+    std::vector<glm::vec4> colors;     // COLOR_0 as linear RGBA, one per position, or empty (not rendered yet)
     std::vector<glm::uvec3> triangles;
     std::vector<std::uint32_t> triangle_materials;
 };
@@ -194,11 +210,15 @@ struct TriangleSoup {
     std::vector<glm::vec3> normals;   // 3 per triangle, unit
     std::vector<glm::vec2> texcoords0; // 3 per triangle (0 where the mesh has none)
     std::vector<glm::vec2> texcoords1;
+    std::vector<glm::vec4> tangents;   // 3 per triangle: world xyz, w handedness (0 where the mesh has none)
     std::vector<std::uint32_t> materials;
     std::size_t size() const { return materials.size(); }
 };
 
 TriangleSoup flatten(const Scene& scene);
+// The same for the given placements of scene.meshes only (pack_scene flattens the meshes it does not
+// instance, docs/instancing.md).
+TriangleSoup flatten(const Scene& scene, std::span<const Instance> instances);
 
 // A box around the shape, widened by rounding slack so that it is safe as a BVH bound (empty if not finite).
 Bounds shape_bounds(const Shape& shape);

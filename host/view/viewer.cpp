@@ -175,7 +175,7 @@ private:
 Viewer::Viewer(const ViewerOptions& options, std::ostream& out, std::ostream& err)
     : options_(options), out_(out), err_(err), refinement_(options.frame_budget_ms * 1e-3)
 {
-    loaded_ = load_scene(options.scene, err);
+    loaded_ = load_scene(options.scene, err, options.gltf_scene);
     const RenderSettings& r = loaded_.render;
     std::string integrator = options.integrator.value_or(r.integrator.value_or("raycast"));
     if (!is_integrator(integrator))

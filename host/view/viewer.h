@@ -17,6 +17,7 @@ namespace rs {
 // else the defaults noted.
 struct ViewerOptions {
     std::filesystem::path scene;
+    std::optional<std::uint32_t> gltf_scene; // --scene N: which of a glTF file's scenes (default: its own)
     std::optional<std::uint32_t> width;  // the window's size; the missing side from the camera's aspect
     std::optional<std::uint32_t> height;
     std::optional<std::string> integrator; // default raycast

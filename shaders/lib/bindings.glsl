@@ -18,6 +18,7 @@ layout(std430, set = 0, binding = RS_BINDING_ENVIRONMENT) readonly buffer Enviro
 layout(std430, set = 0, binding = RS_BINDING_TEXTURES) readonly buffer TextureRecordBlock { TextureRecord texture_records[]; };
 layout(std430, set = 0, binding = RS_BINDING_TEXELS) readonly buffer TexelBlock { uint texels[]; };
 layout(std430, set = 0, binding = RS_BINDING_TEXCOORDS) readonly buffer TexcoordBlock { TriangleTexcoords texcoords[]; };
+layout(std430, set = 0, binding = RS_BINDING_INSTANCES) readonly buffer InstanceBlock { Instance instances[]; };
 layout(push_constant) uniform DispatchBlock { DispatchParams dispatch; };
 
 #endif

@@ -27,7 +27,17 @@ struct ScatterPoint {
     vec3 geometric_normal; // unit, on the side the path arrived from
     ShadingFrame frame;    // around the shading normal
     vec3 wo;               // unit, local, towards where the path came from
+    vec3 absorption_near;  // sigma_a, m^-1, of the medium on geometric_normal's side (lib/media.glsl)
+    vec3 absorption_far;   // of the medium on the other side, which a ray through the surface enters
 };
+
+// Beer-Lambert transmittance of a shadow ray of `distance` from p along world direction d: a shadow ray that
+// reaches its light crosses no surface, so it stays in the medium on the side it leaves to.
+vec3 shadow_transmittance(ScatterPoint p, vec3 d, float distance)
+{
+    vec3 absorption = dot(d, p.geometric_normal) >= 0.0 ? p.absorption_near : p.absorption_far;
+    return exp(-absorption * min(distance, 1e30));
+}
 
 // The origin of a ray leaving p along world direction d: moved off the surface to the side d goes to.
 vec3 scatter_origin(ScatterPoint p, vec3 d)
@@ -82,7 +92,7 @@ vec3 next_event_emitters(ScatterPoint p, Bsdf b, inout uint rng, inout uint rays
     float light_pdf = e.pdf_area * d2 / cos_light;
     float mis_light_pdf = emitter_pdf_area(e.radiance) * d2 / cos_light;
     float w = power_heuristic(mis_light_pdf, bsdf_pdf(b, p.wo, to_local(p.frame, l)));
-    return f * e.radiance * (w / light_pdf);
+    return f * e.radiance * shadow_transmittance(p, l, distance) * (w / light_pdf);
 }
 
 vec3 next_event_environment(ScatterPoint p, Bsdf b, inout uint rng, inout uint rays)
@@ -103,7 +113,7 @@ vec3 next_event_environment(ScatterPoint p, Bsdf b, inout uint rng, inout uint r
     if (trace_any(scatter_origin(p, l), l, 0.0, 1.0 / 0.0))
         return vec3(0.0);
     float w = power_heuristic(light_pdf, bsdf_pdf(b, p.wo, wi));
-    return f * radiance * (w / light_pdf);
+    return f * radiance * shadow_transmittance(p, l, 1.0 / 0.0) * (w / light_pdf);
 }
 
 vec3 next_event_punctual(ScatterPoint p, Bsdf b, inout uint rays)
@@ -124,7 +134,7 @@ vec3 next_event_punctual(ScatterPoint p, Bsdf b, inout uint rays)
         if (trace_any(scatter_origin(p, ls.direction), ls.direction, 0.0, t_max))
             continue;
         // bsdf_eval includes the cosine at the point; the irradiance is on a surface facing the light.
-        sum += f * ls.irradiance;
+        sum += f * ls.irradiance * shadow_transmittance(p, ls.direction, ls.distance);
     }
     return sum;
 }

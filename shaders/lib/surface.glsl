@@ -3,6 +3,7 @@
 #define RAYSTACK_LIB_SURFACE_GLSL
 
 #include "lib/traverse.glsl"
+#include "shared/tangent_encoding.h"
 
 struct Surface {
     vec3 position;
@@ -11,8 +12,21 @@ struct Surface {
     bool front_face;       // the ray hit the side the counter-clockwise winding faces
     uint material;
     uint primitive;        // index into Triangle[] (and TriangleTexcoords[])
+    uint instance;         // Hit::instance: 0, or the placement whose object space Triangle[primitive] is in
+                           // (lib/instances.glsl: edges of the primitive go to world space through it)
     vec4 texcoords;        // interpolated xy: TEXCOORD_0, zw: TEXCOORD_1 (0 for analytic shapes)
+    float cone_width;      // width of the ray cone at the hit, metres (lib/textures.glsl picks mip levels from it):
+                           // the camera pixel's spread angle times hit.t; integrators add what earlier path
+                           // segments spread (docs/textures.md)
+    float cone_cosine;     // |cos| between the ray and the geometric normal
+    vec4 tangent;          // xyz: interpolated vertex tangent of the front face (not orthogonalised), w: the
+                           // handedness, +1 or -1; vec4(0) when a vertex has none (lib/textures.glsl)
 };
+
+// The angle a camera pixel subtends (the ray cone's spread at the camera; Akenine-Moeller et al., Ray Tracing
+// Gems ch. 20): atan(2 tan(yfov / 2) / height), radians. Multiplied by a distance travelled from a pinhole,
+// it is the width of the pixel's footprint there.
+float pixel_spread_angle() { return atan(2.0 * length(frame.camera_up.xyz) / float(max(frame.image.y, 1u))); }
 
 // direction: the ray's direction (towards the surface).
 Surface surface_at(Hit hit, vec3 direction)
@@ -24,12 +38,28 @@ Surface surface_at(Hit hit, vec3 direction)
     vec3 ng;
     surface_point(tri, hit.bary, s.position, ng);
     vec3 ns = ng;
+    s.tangent = vec4(0.0);
     if ((tri.flags & RS_TRIANGLE_HAS_NORMALS) != 0u) {
         TriangleShading sh = shading[hit.triangle];
         vec3 n = sh.n0.xyz * hit.bary.x + sh.n1.xyz * hit.bary.y + sh.n2.xyz * hit.bary.z;
         float len = length(n);
         if (len > 0.0)
             ns = n / len;
+        vec4 t0 = decode_tangent(sh.n0.w), t1 = decode_tangent(sh.n1.w), t2 = decode_tangent(sh.n2.w);
+        if (t0.w != 0.0 && t1.w != 0.0 && t2.w != 0.0) {
+            vec4 t = t0 * hit.bary.x + t1 * hit.bary.y + t2 * hit.bary.z;
+            s.tangent = vec4(t.xyz, t.w < 0.0 ? -1.0 : 1.0);
+        }
+    }
+    if (hit.instance != 0u) {
+        // An instanced mesh's primitive is in its object space (docs/instancing.md): positions by the
+        // placement, normals by its inverse transpose, tangents by its linear part.
+        s.position = instance_point_to_world(hit.instance, s.position);
+        ng = normalize(instance_normal_to_world(hit.instance, ng));
+        ns = normalize(instance_normal_to_world(hit.instance, ns));
+        s.tangent.xyz = instance_vector_to_world(hit.instance, s.tangent.xyz);
+        if (instance_mirrors(hit.instance))
+            s.tangent.w = -s.tangent.w;
     }
     s.front_face = dot(ng, direction) < 0.0;
     if (!s.front_face) {
@@ -43,6 +73,9 @@ Surface surface_at(Hit hit, vec3 direction)
     s.shading_normal = ns;
     s.material = tri.material;
     s.primitive = hit.triangle;
+    s.instance = hit.instance;
+    s.cone_width = pixel_spread_angle() * hit.t;
+    s.cone_cosine = abs(dot(ng, direction));
     s.texcoords = vec4(0.0);
     if ((tri.flags & RS_PRIMITIVE_KIND_MASK) == RS_PRIMITIVE_TRIANGLE) {
         TriangleTexcoords tc = texcoords[hit.triangle];

@@ -1,136 +1,116 @@
 // Texture lookups from the packed texel buffer (shared/texture_layout.h, docs/textures.md) and the material
 // at a hit with its textures applied (glTF 2.0, 3.9.2 to 3.9.5).
 //
-// Filtering: bilinear between the four texels around the sample point (texel centres at (i + 1/2) / size,
-// as OpenGL's GL_LINEAR), or the texel the point lies in for magFilter NEAREST; wrap modes per axis. There
-// are no mip levels yet, so minified textures alias (docs/textures.md).
+// Filtering (lib/texture_sampling.glsl): bilinear within a mip level, trilinear between levels, the level
+// of detail from the ray cone at the hit (texture_lod below; docs/textures.md).
 #ifndef RAYSTACK_LIB_TEXTURES_GLSL
 #define RAYSTACK_LIB_TEXTURES_GLSL
 
 #include "lib/surface.glsl"
+#include "lib/texture_sampling.glsl"
+#include "shared/classic_terms.h"
 
-// A texel index i on an axis of n texels under a wrap mode (3.8.4.2; OpenGL 4.6, 8.14.2).
-int wrap_texel(int i, int n, uint mode)
+// The level of detail of record r at a hit: log2 of the width of the ray cone's footprint in level-0 texels,
+//   lod = 0.5 log2(t_a / p_a) + log2(w / |cos|)
+// (Akenine-Moeller et al., "Texture Level of Detail Strategies for Real-Time Ray Tracing", Ray Tracing Gems,
+// 2019, ch. 20, section on ray cones), with t_a and p_a twice the triangle's area in texels (through the
+// record's KHR_texture_transform) and in world units, w the cone's width at the hit and cos the cosine
+// between the ray and the geometric normal, clamped at 1/64 so that grazing hits do not reach the last level
+// at once. This is the isotropic cone; the anisotropic variant of the 2021 follow-up (Akenine-Moeller et al.,
+// "Improved Shader and Texture Level of Detail Using Ray Cones", JCGT 10(1)) is not implemented. Analytic
+// shapes and a zero cone give level 0.
+float texture_lod(TextureRecord r, Surface s)
 {
-    if (mode == RS_TEXTURE_WRAP_CLAMP)
-        return clamp(i, 0, n - 1);
-    if (mode == RS_TEXTURE_WRAP_MIRROR) {
-        int period = 2 * n;
-        int m = ((i % period) + period) % period;
-        return m < n ? m : period - 1 - m;
-    }
-    return ((i % n) + n) % n;
+    Triangle tri = triangles[s.primitive];
+    if (!(s.cone_width > 0.0) || (tri.flags & RS_PRIMITIVE_KIND_MASK) != RS_PRIMITIVE_TRIANGLE)
+        return 0.0;
+    TriangleTexcoords tc = texcoords[s.primitive];
+    vec2 a = texture_coordinate(r, tc.t0), b = texture_coordinate(r, tc.t1), c = texture_coordinate(r, tc.t2);
+    float t_a = float(r.image.y) * float(r.image.z) * abs((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
+    float p_a = length(cross(instance_vector_to_world(s.instance, tri.v1 - tri.v0),
+                             instance_vector_to_world(s.instance, tri.v2 - tri.v0)));
+    if (!(t_a > 0.0) || !(p_a > 0.0))
+        return 0.0;
+    float lod = 0.5 * log2(t_a / p_a) + log2(s.cone_width / max(s.cone_cosine, 1.0 / 64.0));
+    return lod == lod ? lod : 0.0;
 }
 
-vec4 texel(TextureRecord r, int x, int y)
-{
-    int w = int(r.image.y), h = int(r.image.z);
-    x = wrap_texel(x, w, (r.image.w >> RS_TEXTURE_WRAP_S_SHIFT) & 3u);
-    y = wrap_texel(y, h, (r.image.w >> RS_TEXTURE_WRAP_T_SHIFT) & 3u);
-    return unpackUnorm4x8(texels[r.image.x + uint(y) * r.image.y + uint(x)]);
-}
-
-// The texture coordinate a record reads: its TEXCOORD set through its KHR_texture_transform.
-vec2 texture_coordinate(TextureRecord r, vec4 texcoords)
-{
-    vec3 uv1 = vec3((r.image.w & RS_TEXTURE_TEXCOORD_1) != 0u ? texcoords.zw : texcoords.xy, 1.0);
-    return vec2(dot(r.transform_u.xyz, uv1), dot(r.transform_v.xyz, uv1));
-}
-
-// The filtered value of texture record `index` at texture coordinate st (after the transform).
-vec4 sample_texture_at(TextureRecord r, vec2 st)
-{
-    vec2 size = vec2(r.image.yz);
-    // Far outside [0, 1] floats no longer resolve texels; the bound also keeps int() defined for inf/NaN.
-    vec2 x = clamp(st * size, vec2(-1e7), vec2(1e7));
-    if (!(x.x == x.x) || !(x.y == x.y))
-        x = vec2(0.0);
-    if ((r.image.w & RS_TEXTURE_NEAREST) != 0u)
-        return texel(r, int(floor(x.x)), int(floor(x.y)));
-    x -= 0.5;
-    vec2 base = floor(x);
-    vec2 f = x - base;
-    int x0 = int(base.x), y0 = int(base.y);
-    return mix(mix(texel(r, x0, y0), texel(r, x0 + 1, y0), f.x), mix(texel(r, x0, y0 + 1), texel(r, x0 + 1, y0 + 1), f.x), f.y);
-}
-
-vec4 sample_texture(uint index, vec4 texcoords)
+// Record `index` at a hit, at the level its ray cone asks for.
+vec4 sample_material_texture(uint index, Surface s)
 {
     TextureRecord r = texture_records[index];
-    return sample_texture_at(r, texture_coordinate(r, texcoords));
+    return sample_texture_lod(r, texture_coordinate(r, s.texcoords), texture_lod(r, s));
 }
 
-// The Phong and Whitted terms of a glTF material from its (textured) parameters: the same mapping as
-// host/scene/material.cpp's to_gpu_material (host/scene/material.h explains it; its constants
-// ambient_fraction 0.05, max_phong_exponent 10000, min_glossy_exponent 4), for materials that have
-// textures. Keep the two in step.
-float phong_exponent_of(float roughness)
-{
-    float r = clamp(roughness, 0.0, 1.0);
-    float alpha2 = r * r * r * r;
-    if (alpha2 <= 2.0 / (10000.0 + 2.0))
-        return 10000.0;
-    return clamp(2.0 / alpha2 - 2.0, 1.0, 10000.0);
-}
-
+// The Phong and Whitted terms from the textured parameters: the mapping host/scene/material.cpp applies to
+// every material, written once in shared/classic_terms.h.
 void derive_classic_terms(inout Material m)
 {
-    vec3 base = clamp(m.base_color.rgb, 0.0, 1.0);
-    float metallic = clamp(m.pbr.x, 0.0, 1.0);
-    float specular = m.pbr.z, transmission = m.pbr.w, ior = m.transmission.w;
-    float f0 = ((ior - 1.0) / (ior + 1.0)) * ((ior - 1.0) / (ior + 1.0));
-    vec3 f0d = min(f0 * m.specular_color.rgb, vec3(1.0));
-    float layer = specular * max(f0d.r, max(f0d.g, f0d.b));
-    vec3 ks = mix(specular * f0d, base, metallic);
-    vec3 kd = base * (1.0 - metallic) * (1.0 - transmission) * (1.0 - layer);
-    float q = phong_exponent_of(m.pbr.y);
-    m.ambient.rgb = 0.05 * min(kd + ks, vec3(1.0));
-    m.diffuse = vec4(kd, q);
-    m.specular.rgb = ks;
-    float lobe = q >= 10000.0 ? 0.0 : q;
-    float reflects = q >= 4.0 ? 1.0 : 0.0;
-    if (metallic > 0.0) {
-        m.reflection = vec4(reflects * ks, lobe);
-        m.transmission.rgb = vec3(0.0);
-        m.flags.x &= ~RS_MATERIAL_FRESNEL;
-    } else {
-        m.reflection = vec4(reflects * specular * m.specular_color.rgb, lobe);
-        m.transmission.rgb = transmission * base;
+    ClassicTerms c = classic_terms(m.base_color.rgb, m.pbr.x, m.pbr.y, m.pbr.z, m.specular_color.rgb, m.pbr.w,
+                                   m.transmission.w);
+    m.ambient.rgb = c.ka;
+    m.diffuse = vec4(c.kd, c.q);
+    m.specular.rgb = c.ks;
+    m.reflection = vec4(c.k_refl, c.lobe);
+    m.transmission.rgb = c.k_trans;
+    if (c.fresnel > 0.0)
         m.flags.x |= RS_MATERIAL_FRESNEL;
-    }
+    else
+        m.flags.x &= ~RS_MATERIAL_FRESNEL;
 }
 
-// Tangent-space normal mapping (3.9.3) with a per-triangle tangent frame from the derivatives of the
-// texture coordinates the normal texture reads (Lengyel, "Computing Tangent Space Basis Vectors for an
-// Arbitrary Mesh", 2001): T = dp/ds, and B = cross(N, T) times the handedness of (dp/ds, -dp/dt), since
-// glTF's t grows downwards in the image while the map's green axis points up. The vertex TANGENT attribute
-// is not used yet and the frame is not MikkTSpace's per-vertex one (docs/textures.md).
-vec3 normal_mapped(Surface s, uint index)
+// The per-triangle tangent frame of triangles without vertex tangents, from the derivatives of the texture
+// coordinates the normal texture reads (Lengyel, "Computing Tangent Space Basis Vectors for an Arbitrary
+// Mesh", 2001): T = dp/ds, and B = cross(N, T) times the handedness of (dp/ds, -dp/dt), since glTF's t grows
+// downwards in the image while the map's green axis points up. False when the triangle has no texture area.
+bool triangle_tangent_frame(Surface s, TextureRecord r, vec3 n, out vec3 t, out vec3 b)
 {
-    TextureRecord r = texture_records[index];
     Triangle tri = triangles[s.primitive];
     TriangleTexcoords tc = texcoords[s.primitive];
     vec2 st0 = texture_coordinate(r, tc.t0), st1 = texture_coordinate(r, tc.t1), st2 = texture_coordinate(r, tc.t2);
-    vec3 dp1 = tri.v1 - tri.v0, dp2 = tri.v2 - tri.v0;
+    vec3 dp1 = instance_vector_to_world(s.instance, tri.v1 - tri.v0);
+    vec3 dp2 = instance_vector_to_world(s.instance, tri.v2 - tri.v0);
     vec2 d1 = st1 - st0, d2 = st2 - st0;
     float det = d1.x * d2.y - d1.y * d2.x;
-    vec3 n = s.shading_normal;
+    b = vec3(0.0);
+    t = vec3(0.0);
     if (!(abs(det) > 1e-20))
-        return n;
+        return false;
     vec3 dpds = (dp1 * d2.y - dp2 * d1.y) / det;
     vec3 dpdt = (dp2 * d1.x - dp1 * d2.x) / det;
-    vec3 t = dpds - n * dot(n, dpds);
+    t = dpds - n * dot(n, dpds);
     float len = length(t);
     if (!(len > 0.0))
-        return n;
+        return false;
     t /= len;
-    vec3 b = cross(n, t);
+    b = cross(n, t);
     if (dot(b, -dpdt) < 0.0)
         b = -b;
-    vec3 m = sample_texture_at(r, texture_coordinate(r, s.texcoords)).rgb * 2.0 - 1.0;
+    return true;
+}
+
+// Tangent-space normal mapping (3.9.3). The frame is the interpolated vertex tangent (glTF's TANGENT, or
+// generated as MikkTSpace does: host/scene/mesh_tangents.h) made orthogonal to the interpolated normal by
+// Gram-Schmidt, with the bitangent B = w * cross(N, T) (3.7.2.1), which is how MikkTSpace's bakers expect it
+// to be rebuilt per pixel. Seen from the back face the whole frame is negated with the normal, so the mapped
+// normal is the front one reversed. Triangles without vertex tangents fall back to the per-triangle frame.
+vec3 normal_mapped(Surface s, uint index)
+{
+    TextureRecord r = texture_records[index];
+    vec3 n = s.shading_normal;
+    vec3 t, b;
+    vec3 tv = s.tangent.xyz - n * dot(n, s.tangent.xyz);
+    float tlen = length(tv);
+    if (s.tangent.w != 0.0 && tlen > 1e-12) {
+        t = (s.front_face ? 1.0 : -1.0) * tv / tlen;
+        b = (s.front_face ? 1.0 : -1.0) * s.tangent.w * cross(n, t);
+    } else if (!triangle_tangent_frame(s, r, n, t, b)) {
+        return n;
+    }
+    vec3 m = sample_texture_lod(r, texture_coordinate(r, s.texcoords), texture_lod(r, s)).rgb * 2.0 - 1.0;
     m.xy *= r.transform_u.w; // normalTexture.scale
     vec3 mapped = t * m.x + b * m.y + n * m.z;
-    len = length(mapped);
+    float len = length(mapped);
     // A mapped normal below the geometric surface would shade the hidden side: keep the interpolated one.
     if (!(len > 0.0) || dot(mapped, s.geometric_normal) <= 0.0)
         return n;
@@ -148,14 +128,14 @@ Material material_at(inout Surface s)
     uvec4 t = m.textures;
     uint n = uint(texture_records.length());
     if (t.x < n)
-        m.base_color *= sample_texture(t.x, s.texcoords);
+        m.base_color *= sample_material_texture(t.x, s);
     if (t.y < n) {
-        vec4 mr = sample_texture(t.y, s.texcoords);
+        vec4 mr = sample_material_texture(t.y, s);
         m.pbr.x *= mr.b;
         m.pbr.y *= mr.g;
     }
     if (t.w < n)
-        m.emission.rgb *= sample_texture(t.w, s.texcoords).rgb;
+        m.emission.rgb *= sample_material_texture(t.w, s).rgb;
     if (t.z < n)
         s.shading_normal = normal_mapped(s, t.z);
     if (t.x < n || t.y < n)

@@ -22,6 +22,15 @@
 //                         (the extension's thin-walled BTDF). The volume's index is the ior inside; the
 //                         outside is vacuum.
 //   D is GGX and G2 the height-correlated Smith term with alpha = roughness^2 (shared/microfacet.h).
+// KHR_materials_clearcoat layers a dielectric coat of IOR 1.5 over all of it, as the extension's
+// fresnel_coat mixes them:
+//   f_coated = (1 - clearcoat F_c) f + clearcoat F_c D_c G2_c / (4 |n_c.l| |n_c.v|),
+//   F_c = F_schlick(F0 = 0.04, |n_c.v|),
+// with the coat's own normal n_c (clearcoatNormalTexture, else the interpolated normal) and width
+// alpha_c = clearcoatRoughness^2. The coat's Fresnel term depends on the viewing direction alone, so the
+// coated BSDF is not reciprocal (a property of the extension's model, not of its sampling). The coat
+// conserves energy: the coat lobe without its Fresnel factor returns at most 1, and it takes F_c from
+// everything beneath.
 // Below alpha = RS_BSDF_SMOOTH_ALPHA the microfacet lobes are taken as perfectly smooth: Dirac deltas in
 // the mirror and refracted directions, sampled exactly and never evaluated (pbrt-v4 does the same).
 //
@@ -77,7 +86,14 @@ struct Bsdf {
     bool thin;           // transmission does not bend light
     bool is_smooth;      // alpha below RS_BSDF_SMOOTH_ALPHA: the microfacet lobes are deltas
     bool is_lambert;     // no metal, no transmission, no specular layer: exactly base_color / pi
+    float clearcoat;     // KHR_materials_clearcoat factor; 0: no coat, the rest below is unused
+    float coat_alpha;    // the coat's GGX width, clearcoatRoughness^2
+    vec3 coat_normal;    // the coat's normal in the local shading frame: +z unless clearcoatNormalTexture
+    bool coat_smooth;    // coat_alpha below RS_BSDF_SMOOTH_ALPHA: the coat is a delta mirror
 };
+
+// The coat's F0: ((1.5 - 1) / (1.5 + 1))^2, the extension's fixed index of refraction 1.5.
+RS_CONST(float, RS_CLEARCOAT_F0, 0.04f);
 
 // front_face: wo is on the side the geometric normal points to (outside, for a volume).
 RS_FN Bsdf make_bsdf(Material m, bool front_face)
@@ -100,6 +116,11 @@ RS_FN Bsdf make_bsdf(Material m, bool front_face)
     b.eta = (b.thin || front_face) ? ior : 1.0f / ior;
     b.is_smooth = b.alpha < RS_BSDF_SMOOTH_ALPHA;
     b.is_lambert = b.metallic == 0.0f && b.transmission == 0.0f && b.specular == 0.0f;
+    b.clearcoat = clamp(m.clearcoat.x, 0.0f, 1.0f);
+    float coat_roughness = clamp(m.clearcoat.y, 0.0f, 1.0f);
+    b.coat_alpha = coat_roughness * coat_roughness;
+    b.coat_normal = vec3(0.0f, 0.0f, 1.0f);
+    b.coat_smooth = b.coat_alpha < RS_BSDF_SMOOTH_ALPHA;
     return b;
 }
 
@@ -164,13 +185,14 @@ RS_FN float bsdf_diffuse_probability(Bsdf b, float cos_o)
 // Whether the material reflects and transmits nothing at all (an emitter's black base, say).
 RS_FN bool bsdf_is_black(Bsdf b)
 {
-    return b.metallic == 0.0f && b.specular == 0.0f && bsdf_max_component(b.base_color) == 0.0f;
+    return b.metallic == 0.0f && b.specular == 0.0f && bsdf_max_component(b.base_color) == 0.0f && b.clearcoat == 0.0f;
 }
 
 // Whether any lobe is not a delta, i.e. whether light sampling can reach the BSDF at all.
 RS_FN bool bsdf_has_non_delta(Bsdf b)
 {
-    return !b.is_smooth || (1.0f - b.metallic) * (1.0f - b.transmission) * bsdf_max_component(b.base_color) > 0.0f;
+    return !b.is_smooth || (1.0f - b.metallic) * (1.0f - b.transmission) * bsdf_max_component(b.base_color) > 0.0f ||
+           (b.clearcoat > 0.0f && !b.coat_smooth);
 }
 
 // Puts wo on the +z side; the BSDF is the same from both sides except for a volume's relative index.
@@ -202,9 +224,10 @@ RS_FN bool bsdf_transmission_normal(Bsdf b, vec3 wo, vec3 wi, RS_OUT(vec3) h)
     return dot(wo, h) > 0.0f && dot(wi, h) < 0.0f;
 }
 
-// f(wo, wi) |cos theta_i| over the non-delta lobes, per RGB channel, and in pdf the density per steradian
-// with which bsdf_sample draws wi (the same terms, computed once for both).
-RS_FN vec3 bsdf_eval_pdf(Bsdf b, vec3 wo, vec3 wi, RS_OUT(float) pdf)
+// The base material without its coat: f(wo, wi) |cos theta_i| over the non-delta lobes, per RGB channel,
+// and in pdf the density per steradian with which bsdf_base_sample draws wi (the same terms, computed once
+// for both).
+RS_FN vec3 bsdf_base_eval_pdf(Bsdf b, vec3 wo, vec3 wi, RS_OUT(float) pdf)
 {
     pdf = 0.0f;
     bsdf_orient(b, wo, wi);
@@ -251,19 +274,6 @@ RS_FN vec3 bsdf_eval_pdf(Bsdf b, vec3 wo, vec3 wi, RS_OUT(float) pdf)
     return w.transmit * (d * ggx_g2(b.alpha, wo, wi) * abs(dot(wi, h)) * cos_h / (wo.z * denom * denom));
 }
 
-RS_FN vec3 bsdf_eval(Bsdf b, vec3 wo, vec3 wi)
-{
-    float pdf;
-    return bsdf_eval_pdf(b, wo, wi, pdf);
-}
-
-RS_FN float bsdf_pdf(Bsdf b, vec3 wo, vec3 wi)
-{
-    float pdf;
-    bsdf_eval_pdf(b, wo, wi, pdf);
-    return pdf;
-}
-
 struct BsdfSample {
     vec3 wi;      // local frame
     float pdf;    // bsdf_pdf(wo, wi); 0 for a delta lobe
@@ -272,9 +282,10 @@ struct BsdfSample {
     bool delta;
 };
 
-// Draws wi from u (three uniform numbers in [0, 1)): a lobe, then a direction from it. False when the
-// path ends here (absorbed, or the sampled direction falls below the surface).
-RS_FN bool bsdf_sample(Bsdf b, vec3 wo_world_side, vec3 u, RS_OUT(BsdfSample) s)
+// Draws wi from u (three uniform numbers in [0, 1)) for the base material without its coat: a lobe, then
+// a direction from it. False when the path ends here (absorbed, or the sampled direction falls below the
+// surface).
+RS_FN bool bsdf_base_sample(Bsdf b, vec3 wo_world_side, vec3 u, RS_OUT(BsdfSample) s)
 {
     s.wi = vec3(0.0f);
     s.pdf = 0.0f;
@@ -332,12 +343,132 @@ RS_FN bool bsdf_sample(Bsdf b, vec3 wo_world_side, vec3 u, RS_OUT(BsdfSample) s)
         }
     }
     if (!s.delta) {
-        vec3 f = bsdf_eval_pdf(b, wo, wi, s.pdf);
+        vec3 f = bsdf_base_eval_pdf(b, wo, wi, s.pdf);
         if (!(s.pdf > 0.0f))
             return false;
         s.weight = f / s.pdf;
     }
     s.wi = wi * side;
+    return true;
+}
+
+// The coat's normal on wo's side of the surface (both sides of a surface scatter alike).
+RS_FN vec3 bsdf_coat_normal(Bsdf b, vec3 wo) { return wo.z < 0.0f ? -b.coat_normal : b.coat_normal; }
+
+// The weight fresnel_coat gives the coat, clearcoat F_schlick(0.04, n_c.wo), for n_c on wo's side; 0 where
+// wo lies below the coat (a normal map can tilt it so), which leaves the base alone there.
+RS_FN float bsdf_coat_weight(Bsdf b, vec3 n, vec3 wo)
+{
+    float c = dot(n, wo);
+    if (!(c > 0.0f))
+        return 0.0f;
+    return b.clearcoat * fresnel_schlick(vec3(RS_CLEARCOAT_F0), c).x;
+}
+
+// The probability of sampling the coat rather than the base: the coat's weight against an estimate of
+// what the base returns (its mean base colour, at least the 4% a dielectric layer reflects), so that a
+// dark base under a coat is not sampled in vain. Below 1 wherever the base has any weight.
+RS_FN float bsdf_coat_probability(Bsdf b, float coat_weight)
+{
+    float base = (1.0f - coat_weight) * max(bsdf_average(b.base_color), RS_CLEARCOAT_F0);
+    return coat_weight + base > 0.0f ? coat_weight / (coat_weight + base) : 0.0f;
+}
+
+// The coat lobe without its Fresnel factor, D G2 / (4 |n_c.wo| |n_c.wi|) |n_c.wi| (glTF 2.0 Appendix B's
+// specular BRDF with F = 1, as the extension's clearcoat_brdf), for the coat normal n on wo's side, and
+// in pdf the density of its visible-normal sampling. 0 for a smooth coat, which is a delta.
+RS_FN float bsdf_coat_eval_pdf(Bsdf b, vec3 n, vec3 wo, vec3 wi, RS_OUT(float) pdf)
+{
+    pdf = 0.0f;
+    if (b.coat_smooth)
+        return 0.0f;
+    ShadingFrame f = make_frame(n);
+    vec3 o = to_local(f, wo);
+    vec3 i = to_local(f, wi);
+    if (o.z <= 0.0f || i.z <= 0.0f)
+        return 0.0f;
+    vec3 h = normalize(o + i);
+    float d = ggx_d(b.coat_alpha, h);
+    pdf = ggx_g1(b.coat_alpha, o) * d / (4.0f * o.z);
+    return d * ggx_g2(b.coat_alpha, o, i) / (4.0f * o.z);
+}
+
+// f(wo, wi) |cos theta_i| over the non-delta lobes, coat included, per RGB channel, and in pdf the density
+// per steradian with which bsdf_sample draws wi: the mixture of the coat's and the base's densities by
+// the probabilities bsdf_sample chooses them with, so that MIS weights and sample weights agree.
+RS_FN vec3 bsdf_eval_pdf(Bsdf b, vec3 wo, vec3 wi, RS_OUT(float) pdf)
+{
+    float base_pdf;
+    vec3 f = bsdf_base_eval_pdf(b, wo, wi, base_pdf);
+    pdf = base_pdf;
+    if (b.clearcoat == 0.0f)
+        return f;
+    vec3 n = bsdf_coat_normal(b, wo);
+    float weight = bsdf_coat_weight(b, n, wo);
+    float p_coat = bsdf_coat_probability(b, weight);
+    float coat_pdf;
+    float coat = bsdf_coat_eval_pdf(b, n, wo, wi, coat_pdf);
+    pdf = p_coat * coat_pdf + (1.0f - p_coat) * base_pdf;
+    return (1.0f - weight) * f + vec3(weight * coat);
+}
+
+RS_FN vec3 bsdf_eval(Bsdf b, vec3 wo, vec3 wi)
+{
+    float pdf;
+    return bsdf_eval_pdf(b, wo, wi, pdf);
+}
+
+RS_FN float bsdf_pdf(Bsdf b, vec3 wo, vec3 wi)
+{
+    float pdf;
+    bsdf_eval_pdf(b, wo, wi, pdf);
+    return pdf;
+}
+
+// Draws wi from u (three uniform numbers in [0, 1)): the coat or the base (by bsdf_coat_probability, u.x
+// rescaled for the base's own choice), then a direction from it. Non-delta samples are weighted by the
+// whole BSDF over the whole mixture density (one-sample MIS over the lobes); a delta lobe by its
+// reflectance over the probability of choosing it. False when the path ends here.
+RS_FN bool bsdf_sample(Bsdf b, vec3 wo, vec3 u, RS_OUT(BsdfSample) s)
+{
+    if (b.clearcoat == 0.0f)
+        return bsdf_base_sample(b, wo, u, s);
+    vec3 n = bsdf_coat_normal(b, wo);
+    float weight = bsdf_coat_weight(b, n, wo);
+    float p_coat = bsdf_coat_probability(b, weight);
+    vec3 wi;
+    if (u.x < p_coat) {
+        s.eta = 1.0f;
+        s.pdf = 0.0f;
+        if (b.coat_smooth) {
+            s.wi = reflect_about(wo, n);
+            s.weight = vec3(weight / p_coat);
+            s.delta = true;
+            return s.wi.z * wo.z > 0.0f;
+        }
+        ShadingFrame f = make_frame(n);
+        vec3 o = to_local(f, wo);
+        vec3 h = ggx_sample_visible_normal(b.coat_alpha, o, vec2(u.y, u.z));
+        vec3 i = reflect_about(o, h);
+        if (i.z <= 0.0f)
+            return false;
+        wi = to_world(f, i);
+    } else {
+        vec3 u_base = vec3(min((u.x - p_coat) / (1.0f - p_coat), 0.99999994f), u.y, u.z);
+        if (!bsdf_base_sample(b, wo, u_base, s))
+            return false;
+        if (s.delta) {
+            s.weight *= (1.0f - weight) / (1.0f - p_coat);
+            return true;
+        }
+        wi = s.wi;
+    }
+    s.delta = false;
+    s.wi = wi;
+    vec3 f = bsdf_eval_pdf(b, wo, wi, s.pdf);
+    if (!(s.pdf > 0.0f))
+        return false;
+    s.weight = f / s.pdf;
     return true;
 }
 

@@ -39,7 +39,8 @@ RS_CONST(uint, RS_BINDING_ENVIRONMENT, 9u);  // vec4[]: the environment map and 
 RS_CONST(uint, RS_BINDING_TEXTURES, 10u);    // TextureRecord[] (shared/texture_layout.h)
 RS_CONST(uint, RS_BINDING_TEXELS, 11u);      // uint[]: RGBA8 texels of every texture
 RS_CONST(uint, RS_BINDING_TEXCOORDS, 12u);   // TriangleTexcoords[] in the leaf order of Triangle[]
-RS_CONST(uint, RS_BINDING_COUNT, 13u);
+RS_CONST(uint, RS_BINDING_INSTANCES, 13u);   // Instance[]: the placements of the two-level BVH (docs/instancing.md)
+RS_CONST(uint, RS_BINDING_COUNT, 14u);
 
 // Compute workgroup size of every integrator: 8x8 = 64 invocations, a multiple of lavapipe's 8-wide and
 // NVIDIA's 32-wide subgroups.
@@ -75,6 +76,8 @@ struct Triangle {
     uint flags;    // RS_TRIANGLE_* bits
 };
 RS_CONST(uint, RS_TRIANGLE_HAS_NORMALS, 1u);
+RS_CONST(uint, RS_TRIANGLE_HIT_FILTERED, 2u); // its material has an alpha mode or culls back faces: the
+                                              // traversal asks lib/hit_filter.glsl whether a hit exists
 RS_CONST(uint, RS_PRIMITIVE_KIND_MASK, 0xF0u);
 RS_CONST(uint, RS_PRIMITIVE_TRIANGLE, 0x00u);
 RS_CONST(uint, RS_PRIMITIVE_SPHERE, 0x10u);
@@ -104,13 +107,38 @@ struct Material {
     vec4 specular_color; // rgb: KHR_materials_specular specularColorFactor; w: Schlick F0 for whitted's
                          // Fresnel mode, < 0 means from the ior
     vec4 checker;        // rgb: second colour of a procedural checkerboard; w: cell size in world units, 0 = none
-    uvec4 flags;         // x: RS_MATERIAL_* bits; y, z, w unused
+    uvec4 flags;         // x: RS_MATERIAL_* bits; y: alphaCutoff as float bits (RS_MATERIAL_ALPHA_MASK); z, w unused
     uvec4 textures;      // TextureRecord indices, RS_TEXTURE_NONE (0xFFFFFFFF) for none: x baseColor,
                          // y metallicRoughness, z normal, w emissive (shaders/lib/textures.glsl)
+    vec4 volume;         // KHR_materials_volume (docs/materials.md): rgb: absorption coefficient sigma_a, m^-1,
+                         // -ln(attenuationColor) / attenuationDistance (0: clear); w: thicknessFactor, > 0 for
+                         // a volume (native-format solids: 1), 0 for none (the path tracer measures path
+                         // lengths itself; the thickness only says that the mesh encloses a medium)
+    vec4 clearcoat;      // KHR_materials_clearcoat: x: clearcoatFactor (0: no coat), y: clearcoatRoughness
+                         // (alpha = roughness^2); z, w unused (the normal texture's scale is in its record)
+    uvec4 clearcoat_textures; // TextureRecord indices as in `textures`: x clearcoatTexture (R),
+                              // y clearcoatRoughnessTexture (G), z clearcoatNormalTexture; w unused
 };
 RS_CONST(uint, RS_MATERIAL_DOUBLE_SIDED, 1u); // both faces emit and shade as front faces (glTF doubleSided)
 RS_CONST(uint, RS_MATERIAL_FRESNEL, 2u);      // whitted mixes reflection and refraction by Schlick's F
 RS_CONST(uint, RS_MATERIAL_THIN_WALLED, 4u);  // transmission without KHR_materials_volume: no bending
+RS_CONST(uint, RS_MATERIAL_ALPHA_MASK, 8u);   // glTF alphaMode MASK: no hit where alpha < alphaCutoff (flags.y)
+RS_CONST(uint, RS_MATERIAL_ALPHA_BLEND, 16u); // glTF alphaMode BLEND: a hit exists with probability alpha
+RS_CONST(uint, RS_MATERIAL_CULL_BACK_FACES, 32u); // glTF doubleSided false (3.9.6): back faces are culled
+
+// One placement of a bottom-level BVH (BLAS) in a two-level BVH, 112 bytes (docs/instancing.md). The top-level
+// nodes are BvhNodes whose leaves hold exactly one instance (`first` indexes Instance[]); a BLAS is a subtree
+// of the same node array with absolute child and primitive indices, whose primitives are in its object
+// space. Instance 0 is the world BLAS (every primitive that is not instanced, in world space) with the
+// identity transform. Transforms are affine 3x4 matrices as three rows: p' = (dot(r0, (p, 1)), dot(r1, (p, 1)),
+// dot(r2, (p, 1))). Rays are not renormalised in object space, so t is the same in both spaces.
+struct Instance {
+    vec4 world_to_object[3]; // rows of the inverse; their 3x3 part, transposed, also maps normals to world
+    vec4 object_to_world[3]; // rows of the placement
+    uvec4 blas;              // x: root node of its BLAS in BvhNode[]; y: its first primitive in Triangle[];
+                             // z: its primitive count; w: the Scene mesh index (RS_INSTANCE_WORLD for instance 0)
+};
+RS_CONST(uint, RS_INSTANCE_WORLD, 0xFFFFFFFFu);
 
 // An emissive primitive, for sampling light sources by their power (next-event estimation, soft
 // shadows). The table lists every primitive whose material emits, grouped by material and in leaf order
@@ -146,7 +174,8 @@ struct FrameParams {
     vec4 ambient;        // rgb: ambient intensity the ka term is multiplied with; w unused
     vec4 lens;           // x: thin-lens aperture radius (0 = pinhole), y: focus distance, metres; z, w unused
     uvec4 image;         // x: width, y: height, z: light count, w: triangle count
-    uvec4 options;       // x: seed, y: RS_FRAME_* flags, z: emitter count, w unused
+    uvec4 options;       // x: seed, y: RS_FRAME_* flags, z: emitter count, w: instance count, 0 for a single-level
+                         // BVH (nodes[0] the root over Triangle[]); > 0: nodes[0] is the top level over Instance[]
     vec4 environment;    // rgb: constant radiance of rays that leave the scene (Scene::environment.color), which
                          // scales the map when there is one; w: the map's rotation about +Y, radians
     uvec4 tracing;       // x: max depth (camera rays 0), y: shadow rays per area light and hit,
@@ -181,8 +210,10 @@ static_assert(sizeof(BvhNode) == 32 && offsetof(BvhNode, first) == 12 && offseto
 static_assert(sizeof(Triangle) == 48 && offsetof(Triangle, material) == 12 && offsetof(Triangle, v1) == 16 &&
               offsetof(Triangle, source) == 28 && offsetof(Triangle, v2) == 32 && offsetof(Triangle, flags) == 44);
 static_assert(sizeof(TriangleShading) == 48);
-static_assert(sizeof(Material) == 192 && offsetof(Material, emission) == 48 && offsetof(Material, flags) == 160 &&
-              offsetof(Material, textures) == 176);
+static_assert(sizeof(Material) == 240 && offsetof(Material, emission) == 48 && offsetof(Material, flags) == 160 &&
+              offsetof(Material, textures) == 176 && offsetof(Material, volume) == 192 &&
+              offsetof(Material, clearcoat) == 208 && offsetof(Material, clearcoat_textures) == 224);
+static_assert(sizeof(Instance) == 112 && offsetof(Instance, object_to_world) == 48 && offsetof(Instance, blas) == 96);
 static_assert(sizeof(Emitter) == 16);
 static_assert(sizeof(Light) == 80 && offsetof(Light, kind) == 64);
 static_assert(sizeof(FrameParams) == 208 && offsetof(FrameParams, image) == 96 && offsetof(FrameParams, options) == 112 &&

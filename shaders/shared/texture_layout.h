@@ -36,13 +36,22 @@ RS_CONST(uint, RS_TEXTURE_WRAP_S_SHIFT, 0u); // 2 bits each
 RS_CONST(uint, RS_TEXTURE_WRAP_T_SHIFT, 2u);
 RS_CONST(uint, RS_TEXTURE_NEAREST, 16u);     // magFilter NEAREST: no bilinear interpolation
 RS_CONST(uint, RS_TEXTURE_TEXCOORD_1, 32u);  // read TEXCOORD_1 instead of TEXCOORD_0
+RS_CONST(uint, RS_TEXTURE_LEVELS_SHIFT, 8u);  // bits 8..12: the number of mip levels (0 reads as 1)
+RS_CONST(uint, RS_TEXTURE_LEVELS_MASK, 31u);
+RS_CONST(uint, RS_TEXTURE_MAX_LEVELS, 16u);  // enough for 32768 texels a side
+
+// Mip levels (docs/textures.md): level k of a w x h texture has max(1, w >> k) x max(1, h >> k) texels (as
+// OpenGL 4.6, 8.14.3) and follows levels 0 .. k-1 directly in the texel buffer, so that a record needs only
+// the first texel of level 0, the size of level 0 and the number of levels. The chain goes down to 1 x 1, or
+// to RS_TEXTURE_MAX_LEVELS levels.
 
 // One texture reference, 48 bytes. The texture coordinate looked up is
 //   (s, t) = (dot(transform_u.xyz, vec3(uv, 1)), dot(transform_v.xyz, vec3(uv, 1)))
 // with uv the interpolated TEXCOORD_n: KHR_texture_transform's T * R * S as the two rows of a 2x3 matrix
 // (identity without the extension).
 struct TextureRecord {
-    uvec4 image;           // x: index of the first texel in the texel buffer; y: width; z: height; w: RS_TEXTURE_* bits
+    uvec4 image;           // x: index of level 0's first texel in the texel buffer; y: width; z: height (of level 0);
+                           // w: RS_TEXTURE_* bits and the level count
     vec4 transform_u; // xyz: first row of the transform; w: normalTexture.scale
     vec4 transform_v; // xyz: second row; w unused
 };

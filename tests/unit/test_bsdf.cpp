@@ -6,7 +6,10 @@
 //    gives by quadrature, and delta lobes weigh what the Fresnel equations say;
 //  * reciprocity of bsdf_eval (the generalised form with the eta^2 factor across a refracting interface);
 //  * energy conservation: no configuration reflects and transmits more than it receives, and white
-//    lossless ones (Lambertian, mirror, smooth glass) exactly all of it.
+//    lossless ones (Lambertian, mirror, smooth glass) exactly all of it;
+//  * KHR_materials_clearcoat: the same fit, albedo and energy checks for coated materials (the coat is not
+//    reciprocal by the extension's definition, so it has no reciprocity test), the coat written out from
+//    the extension's formula, and a smooth coat over a white Lambertian base returns exactly everything.
 #include <cmath>
 #include <random>
 #include <string>
@@ -35,7 +38,18 @@ struct MaterialSpec {
     float transmission = 0.0f;
     float ior = 1.5f;
     bool thin = false;
+    float clearcoat = 0.0f;           // KHR_materials_clearcoat factor
+    float clearcoat_roughness = 0.0f;
+    vec3 coat_normal{0.0f, 0.0f, 1.0f}; // local; normalised by make()
 };
+
+MaterialSpec coated(MaterialSpec base, float clearcoat, float roughness, vec3 coat_normal = vec3(0.0f, 0.0f, 1.0f))
+{
+    base.clearcoat = clearcoat;
+    base.clearcoat_roughness = roughness;
+    base.coat_normal = coat_normal;
+    return base;
+}
 
 Bsdf make(const MaterialSpec& s, bool front_face = true)
 {
@@ -45,7 +59,10 @@ Bsdf make(const MaterialSpec& s, bool front_face = true)
     m.specular_color = glm::vec4(s.specular_color, -1.0f);
     m.transmission = glm::vec4(0.0f, 0.0f, 0.0f, s.ior);
     m.flags = glm::uvec4(s.thin ? gpu::RS_MATERIAL_THIN_WALLED : 0u, 0u, 0u, 0u);
-    return gpu::make_bsdf(m, front_face);
+    m.clearcoat = glm::vec4(s.clearcoat, s.clearcoat_roughness, 0.0f, 0.0f);
+    Bsdf b = gpu::make_bsdf(m, front_face);
+    b.coat_normal = glm::normalize(s.coat_normal);
+    return b;
 }
 
 vec3 direction(float theta, float phi)
@@ -75,7 +92,7 @@ double chi2_upper_tail(double x, double k)
 
 // The significance of each of the chi-square tests below, so that a correct implementation fails one of
 // them with probability 1% in all (Sidak's correction).
-constexpr int chi2_test_count = 20;
+constexpr int chi2_test_count = 28;
 double per_test_significance() { return 1.0 - std::pow(1.0 - 0.01, 1.0 / chi2_test_count); }
 
 struct FitResult {
@@ -227,7 +244,7 @@ const std::vector<Case>& rough_cases()
 
 TEST(Bsdf, SampledDirectionsFollowThePdf)
 {
-    ASSERT_LE(rough_cases().size() + 3, std::size_t(chi2_test_count));
+    ASSERT_LE(rough_cases().size() + 3 + 8, std::size_t(chi2_test_count)); // + the clearcoat tests' 6 + 2
     unsigned seed = 1;
     for (const Case& c : rough_cases()) {
         Bsdf b = make(c.material, c.front_face);
@@ -432,6 +449,137 @@ TEST(Bsdf, MetalFollowsTheGltfAppendix)
     vec3 got = gpu::bsdf_eval(b, wo, wi);
     for (int k = 0; k < 3; ++k)
         EXPECT_NEAR(got[k], expected[k], 1e-5f * (1.0f + expected[k]));
+}
+
+// ============================================================================== KHR_materials_clearcoat
+
+// Rough coats over rough bases: every sample is a direction the chi-square test can bin.
+const std::vector<Case>& coat_cases()
+{
+    static const std::vector<Case> cases = {
+        {coated({"coated white lambert", vec3(1.0f), 0.0f, 1.0f, 0.0f}, 1.0f, 0.3f), 30.0f},
+        {coated({"coated lambert, narrow coat", vec3(0.5f), 0.0f, 1.0f, 0.0f}, 1.0f, 0.1f), 60.0f},
+        {coated({"coated metal r0.5", vec3(0.9f, 0.6f, 0.3f), 1.0f, 0.5f}, 0.7f, 0.4f), 45.0f},
+        {coated({"coated rough glass r0.5", vec3(1.0f), 0.0f, 0.5f, 1.0f, vec3(1.0f), 1.0f, 1.5f}, 1.0f, 0.2f), 20.0f},
+        {coated({"plastic r0.5, tilted coat", vec3(0.5f, 0.2f, 0.1f), 0.0f, 0.5f}, 1.0f, 0.3f, vec3(0.3f, 0.0f, 1.0f)), 40.0f},
+        {coated({"coated dark plastic", vec3(0.05f), 0.0f, 0.6f}, 1.0f, 0.5f), 80.0f},
+    };
+    return cases;
+}
+
+TEST(BsdfClearcoat, SampledDirectionsFollowThePdf)
+{
+    unsigned seed = 400;
+    for (const Case& c : coat_cases()) {
+        Bsdf b = make(c.material, c.front_face);
+        FitResult r = goodness_of_fit(b, direction(glm::radians(c.theta_o), 0.3f), seed++, 100000);
+        EXPECT_GT(r.p_value, per_test_significance())
+            << describe(c) << ": chi2 " << r.chi2 << " with " << r.dof << " degrees of freedom";
+        EXPECT_NEAR(r.pdf_integral, r.sampled_fraction, 0.01) << describe(c);
+        EXPECT_LE(r.pdf_integral, 1.001) << describe(c);
+    }
+}
+
+TEST(BsdfClearcoat, SmoothCoatLeavesTheBaseToThePdf)
+{
+    // A smooth coat (the extension's default roughness 0) is a delta mirror: the rough base's samples fit the
+    // pdf, and the coat's come in the share the pdf leaves over.
+    unsigned seed = 500;
+    for (float theta : {10.0f, 75.0f}) {
+        Bsdf b = make(coated({"smooth coat on plastic", vec3(0.6f, 0.4f, 0.2f), 0.0f, 0.5f}, 1.0f, 0.0f));
+        ASSERT_TRUE(gpu::bsdf_has_non_delta(b));
+        FitResult r = goodness_of_fit(b, direction(glm::radians(theta), 1.0f), seed++, 100000);
+        EXPECT_GT(r.p_value, per_test_significance()) << "smooth coat at " << theta << ": chi2 " << r.chi2;
+        EXPECT_LT(r.sampled_fraction, 0.999);
+    }
+}
+
+TEST(BsdfClearcoat, SampleWeightsAverageToTheQuadratureAlbedo)
+{
+    unsigned seed = 600;
+    for (const Case& c : coat_cases()) {
+        Bsdf b = make(c.material, c.front_face);
+        vec3 wo = direction(glm::radians(c.theta_o), 0.3f);
+        const int channel = 0;
+        double quadrature = albedo_by_quadrature(b, wo, channel);
+        SampledAlbedo sampled = albedo_by_sampling(b, wo, seed++, channel, false, 100000);
+        EXPECT_NEAR(sampled.mean, quadrature, 4.5 * sampled.standard_error + 2e-3 * quadrature) << describe(c);
+    }
+}
+
+TEST(BsdfClearcoat, FollowsTheExtensionsFormula)
+{
+    // fresnel_coat: f = (1 - c F) f_base + c F D V (n_c.l), F = 0.04 + 0.96 (1 - n_c.v)^5, D and V the
+    // glTF Appendix B forms (V = 0.5 / (NdotL sqrt(NdotV^2 (1 - a^2) + a^2) + NdotV sqrt(NdotL^2 (1 - a^2) +
+    // a^2))), written out here in the coat's frame; f_base from the uncoated material.
+    const float c = 0.8f, roughness = 0.35f, a = roughness * roughness, a2 = a * a;
+    const vec3 n = glm::normalize(vec3(0.2f, -0.1f, 1.0f));
+    MaterialSpec base{"plastic", vec3(0.4f, 0.5f, 0.6f), 0.0f, 0.6f};
+    Bsdf uncoated = make(base);
+    Bsdf b = make(coated(base, c, roughness, n));
+    Uniform u(16);
+    for (int i = 0; i < 200; ++i) {
+        vec3 wo = gpu::sample_cosine_hemisphere(glm::vec2(u(), u()));
+        vec3 wi = gpu::sample_cosine_hemisphere(glm::vec2(u(), u()));
+        float nv = glm::dot(n, wo), nl = glm::dot(n, wi);
+        if (nv <= 0.05f || nl <= 0.05f)
+            continue;
+        float nh = glm::dot(n, glm::normalize(wo + wi));
+        float d = a2 / float(pi * std::pow(nh * nh * (a2 - 1.0f) + 1.0f, 2.0f));
+        float v = 0.5f / (nl * std::sqrt(nv * nv * (1 - a2) + a2) + nv * std::sqrt(nl * nl * (1 - a2) + a2));
+        float fresnel = 0.04f + 0.96f * std::pow(1.0f - nv, 5.0f);
+        vec3 expected = (1.0f - c * fresnel) * gpu::bsdf_eval(uncoated, wo, wi) + vec3(c * fresnel * d * v * nl);
+        vec3 got = gpu::bsdf_eval(b, wo, wi);
+        for (int k = 0; k < 3; ++k)
+            ASSERT_NEAR(got[k], expected[k], 1e-5f * (1.0f + expected[k])) << "pair " << i << ", channel " << k;
+    }
+}
+
+TEST(BsdfClearcoat, ConservesEnergy)
+{
+    // White furnace per direction: a coat over white bases (Lambertian, rough metal, rough glass in the
+    // importance sense) never returns more than it receives, smooth or rough. (A white glTF plastic is no
+    // subject: Appendix B's fresnel_mix weighs its diffuse base by 1 - F(v.h) per direction, and the
+    // uncoated material itself returns about 1.14 at 80 degrees.)
+    const std::vector<MaterialSpec> bases = {
+        {"white lambert", vec3(1.0f), 0.0f, 1.0f, 0.0f},
+        {"white metal r0.5", vec3(1.0f), 1.0f, 0.5f},
+        {"white rough glass r0.3", vec3(1.0f), 0.0f, 0.3f, 1.0f, vec3(1.0f), 1.0f, 1.5f},
+    };
+    unsigned seed = 700;
+    for (const MaterialSpec& base : bases)
+        for (float roughness : {0.0f, 0.3f, 1.0f})
+            for (float theta : {0.0f, 45.0f, 80.0f, 89.0f}) {
+                Bsdf b = make(coated(base, 1.0f, roughness));
+                SampledAlbedo a = albedo_by_sampling(b, direction(glm::radians(theta), 0.0f), seed++, 1, true, 20000);
+                EXPECT_LE(a.mean, 1.0 + 4.0 * a.standard_error + 1e-4)
+                    << base.name << " under a coat of roughness " << roughness << ", theta_o " << theta;
+            }
+}
+
+TEST(BsdfClearcoat, SmoothCoatOverWhiteLambertianReturnsEverything)
+{
+    // The smooth coat reflects c F exactly and leaves (1 - c F) to a base that returns all of it: the albedo
+    // is exactly 1 at every angle, whichever lobe a sample takes.
+    unsigned seed = 800;
+    for (float theta : {0.0f, 50.0f, 85.0f}) {
+        Bsdf b = make(coated({"white lambert", vec3(1.0f), 0.0f, 1.0f, 0.0f}, 1.0f, 0.0f));
+        SampledAlbedo a = albedo_by_sampling(b, direction(glm::radians(theta), 0.7f), seed++, 1, false, 100000);
+        EXPECT_NEAR(a.mean, 1.0, 4.5 * a.standard_error + 1e-4) << "theta_o " << theta;
+        // The delta samples weigh c F / P(coat) and go to the mirror direction about the coat's normal.
+        vec3 wo = direction(glm::radians(theta), 0.7f);
+        Uniform u(seed);
+        int deltas = 0;
+        for (int i = 0; i < 2000; ++i) {
+            BsdfSample s;
+            ASSERT_TRUE(gpu::bsdf_sample(b, wo, u.three(), s));
+            if (!s.delta)
+                continue;
+            ++deltas;
+            EXPECT_NEAR(glm::length(s.wi - vec3(-wo.x, -wo.y, wo.z)), 0.0f, 1e-5f);
+        }
+        EXPECT_GT(deltas, 0);
+    }
 }
 
 } // namespace

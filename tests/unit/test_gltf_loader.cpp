@@ -708,10 +708,10 @@ TEST(GltfLoader, MaterialFactorsAndExtensions)
 TEST(GltfLoader, UnknownOptionalExtensionsWarnOnceEach)
 {
     Gltf g = quad_file();
-    g.j["extensionsUsed"] = {"KHR_materials_clearcoat", "KHR_materials_sheen", "KHR_lights_punctual"};
+    g.j["extensionsUsed"] = {"KHR_materials_iridescence", "KHR_materials_sheen", "KHR_lights_punctual"};
     Loaded l = load(g.write(test::scratch_dir() / "extensions.gltf"));
     EXPECT_EQ(line_count(l.warnings), 2u) << l.warnings;
-    EXPECT_TRUE(contains(l.warnings, "KHR_materials_clearcoat")) << l.warnings;
+    EXPECT_TRUE(contains(l.warnings, "KHR_materials_iridescence")) << l.warnings;
     EXPECT_TRUE(contains(l.warnings, "KHR_materials_sheen")) << l.warnings;
     EXPECT_FALSE(contains(l.warnings, "KHR_lights_punctual")) << l.warnings;
 }

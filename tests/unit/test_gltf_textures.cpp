@@ -205,11 +205,12 @@ TEST(GltfTextures, TextureTransformIsOffsetRotationScale)
     ASSERT_EQ(packed.records.size(), 1u);
     EXPECT_EQ(materials[0].textures, glm::uvec4(0u, gpu::RS_TEXTURE_NONE, gpu::RS_TEXTURE_NONE, gpu::RS_TEXTURE_NONE));
     const gpu::TextureRecord& r = packed.records[0];
-    EXPECT_EQ(r.image, glm::uvec4(0u, 2u, 2u, gpu::RS_TEXTURE_TEXCOORD_1));
+    // 2 x 2 has two mip levels (shared/texture_layout.h).
+    EXPECT_EQ(r.image, glm::uvec4(0u, 2u, 2u, gpu::RS_TEXTURE_TEXCOORD_1 | 2u << gpu::RS_TEXTURE_LEVELS_SHIFT));
     glm::vec3 h(1.0f, 0.0f, 1.0f);
     EXPECT_NEAR(glm::dot(glm::vec3(r.transform_u), h), 0.5f, 1e-6f);
     EXPECT_NEAR(glm::dot(glm::vec3(r.transform_v), h), -1.75f, 1e-6f);
-    ASSERT_EQ(packed.texels.size(), 4u);
+    ASSERT_EQ(packed.texels.size(), 5u); // level 0 and its 1 x 1 mean
     const Texture& t = l.scene.textures[0];
     EXPECT_EQ(packed.texels[1], std::uint32_t(t.rgba[4]) | std::uint32_t(t.rgba[5]) << 8 | std::uint32_t(t.rgba[6]) << 16 |
                                     std::uint32_t(t.rgba[7]) << 24);
@@ -226,16 +227,17 @@ TEST(GltfTextures, PackingStoresATextureOnceAndFlagsSamplers)
     std::vector<gpu::Material> materials(1);
     PackedTextures packed = pack_textures(l.scene, materials);
     ASSERT_EQ(packed.records.size(), 3u);
-    EXPECT_EQ(packed.texels.size(), 5u); // the 2x2 colour texture once, the 1x1 data texture
+    EXPECT_EQ(packed.texels.size(), 6u); // the 2x2 colour texture once with its 1x1 level, the 1x1 data texture
     EXPECT_EQ(materials[0].textures.x, 0u);
     EXPECT_EQ(materials[0].textures.y, 1u);
     EXPECT_EQ(materials[0].textures.z, gpu::RS_TEXTURE_NONE);
     EXPECT_EQ(materials[0].textures.w, 2u);
     EXPECT_EQ(packed.records[0].image.x, packed.records[2].image.x);
     EXPECT_EQ(packed.records[0].image.w, gpu::RS_TEXTURE_WRAP_CLAMP << gpu::RS_TEXTURE_WRAP_S_SHIFT |
-                                             gpu::RS_TEXTURE_WRAP_MIRROR << gpu::RS_TEXTURE_WRAP_T_SHIFT | gpu::RS_TEXTURE_NEAREST);
-    EXPECT_EQ(packed.records[1].image, glm::uvec4(4u, 1u, 1u, 0u));
-    EXPECT_EQ(packed.texels[4], 0x04030201u);
+                                             gpu::RS_TEXTURE_WRAP_MIRROR << gpu::RS_TEXTURE_WRAP_T_SHIFT | gpu::RS_TEXTURE_NEAREST |
+                                             2u << gpu::RS_TEXTURE_LEVELS_SHIFT);
+    EXPECT_EQ(packed.records[1].image, glm::uvec4(5u, 1u, 1u, 1u << gpu::RS_TEXTURE_LEVELS_SHIFT));
+    EXPECT_EQ(packed.texels[5], 0x04030201u);
 }
 
 TEST(GltfTextures, ExternalImageFileIsRead)

@@ -2,6 +2,8 @@
 // files among them) either renders a non-empty image or fails with one error line and a non-zero exit:
 // never a crash (a signal), a hang, or a half-written file. The test writes a table of what each file did
 // to gltf-corpus.md in the test's scratch folder and prints its path; docs/gltf-corpus.md is a copy.
+// CI runs it under the sanitize preset too (docs/sanitizers.md), where raystack is instrumented and any
+// ASan, UBSan or LeakSanitizer report on its stderr fails the file.
 #include <algorithm>
 #include <fstream>
 #include <iostream>
@@ -50,6 +52,8 @@ TEST(GltfCorpus, EveryFileRendersOrFailsClearly)
         std::string name = fs::relative(file, *test::assimp_gltf_dir()).string();
         SCOPED_TRACE(name);
         ASSERT_LT(r.exit_code, 128) << "killed by a signal: " << r.err;
+        // ASan and UBSan exit with 1 by default, which would pass for a clean refusal.
+        ASSERT_EQ(r.err.find("Sanitizer"), std::string::npos) << "a sanitizer report:\n" << r.err;
         std::string errors;
         std::istringstream lines(r.err);
         for (std::string line; std::getline(lines, line);)

@@ -1,0 +1,75 @@
+// Whether a ray-primitive intersection is a hit: glTF's alpha modes (3.9.4) and back-face culling of
+// single-sided materials (3.9.6). Shared by the shaders' traversal (lib/hit_filter.glsl) and the CPU
+// traversal's filter (host/reference/hit_filter.cpp), so that both decide alike (docs/textures.md).
+//
+//   OPAQUE: alpha is ignored.
+//   MASK:   the surface exists where alpha >= alphaCutoff, and nowhere else, for every ray.
+//   BLEND:  stochastic transparency (Enderton et al., "Stochastic Transparency", I3D 2010): the surface
+//           exists with probability alpha. The coin is a hash of the ray and the primitive, so one query
+//           decides the same way at every visit of a primitive, different rays (samples, bounces, shadow rays)
+//           decide independently, and the mean over samples is the alpha-blended image. A camera ray that
+//           is the same in every sample (raycast at 1 spp, the pixel centre) sees the same coin every time.
+#ifndef RAYSTACK_SHADERS_SHARED_HIT_FILTER_H
+#define RAYSTACK_SHADERS_SHARED_HIT_FILTER_H
+
+#include "shared/layout.h"
+#include "shared/random.h"
+
+#ifdef __cplusplus
+#include <bit>
+#include <glm/glm.hpp>
+namespace rs::gpu {
+using glm::cross;
+using glm::dot;
+#define RS_FN inline
+#define RS_FLOAT_BITS(x) std::bit_cast<uint>(float(x))
+#define RS_BITS_FLOAT(x) std::bit_cast<float>(uint(x))
+#else
+#define RS_FN
+#define RS_FLOAT_BITS(x) floatBitsToUint(x)
+#define RS_BITS_FLOAT(x) uintBitsToFloat(x)
+#endif
+
+// The stored form of alphaCutoff (Material::flags.y).
+RS_FN uint alpha_cutoff_bits(float cutoff) { return RS_FLOAT_BITS(cutoff); }
+
+// BLEND's coin: a uniform 32-bit hash of the ray (origin, direction as given to the traversal) and the
+// primitive's index (leaf order).
+RS_FN uint stochastic_alpha_hash(vec3 origin, vec3 direction, uint primitive)
+{
+    uint h = pcg_hash(primitive + 0x9E3779B9u);
+    h = pcg_hash(h ^ RS_FLOAT_BITS(origin.x));
+    h = pcg_hash(h ^ RS_FLOAT_BITS(origin.y));
+    h = pcg_hash(h ^ RS_FLOAT_BITS(origin.z));
+    h = pcg_hash(h ^ RS_FLOAT_BITS(direction.x));
+    h = pcg_hash(h ^ RS_FLOAT_BITS(direction.y));
+    return pcg_hash(h ^ RS_FLOAT_BITS(direction.z));
+}
+
+// Whether a surface of the given material flags (Material::flags.x, .y) and alpha (baseColorFactor.a times the
+// baseColorTexture's alpha) is there for a ray whose coin is `hash`.
+RS_FN bool alpha_covers(uint material_flags, uint cutoff_bits, float alpha, uint hash)
+{
+    if ((material_flags & RS_MATERIAL_ALPHA_MASK) != 0u)
+        return alpha >= RS_BITS_FLOAT(cutoff_bits);
+    if ((material_flags & RS_MATERIAL_ALPHA_BLEND) != 0u)
+        return float(hash >> 8u) * (1.0f / 16777216.0f) < alpha;
+    return true;
+}
+
+// A triangle (counter-clockwise front, layout.h) whose material culls back faces, seen from behind. Edge-on
+// rays are not culled. Analytic shapes are never culled (no glTF material culls them).
+RS_FN bool back_face_culled(uint material_flags, Triangle tri, vec3 direction)
+{
+    if ((material_flags & RS_MATERIAL_CULL_BACK_FACES) == 0u || (tri.flags & RS_PRIMITIVE_KIND_MASK) != RS_PRIMITIVE_TRIANGLE)
+        return false;
+    return dot(cross(tri.v1 - tri.v0, tri.v2 - tri.v0), direction) > 0.0f;
+}
+
+#undef RS_FN
+#undef RS_FLOAT_BITS
+#undef RS_BITS_FLOAT
+#ifdef __cplusplus
+} // namespace rs::gpu
+#endif
+#endif

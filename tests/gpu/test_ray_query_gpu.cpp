@@ -1,0 +1,168 @@
+// The ray-query trace backend (shaders/trace_rays_rq.comp over the driver's acceleration structure, built
+// by host/gpu/acceleration_structure.cpp) against independent answers: analytic distances on a known quad,
+// and raystack's CPU traversal ray by ray on generated scenes. Runs only where the device offers
+// VK_KHR_ray_query (Mesa 25 lavapipe does, Mesa 22.3 does not: tools/mesa_side_by_side.sh runs these tests
+// on both); elsewhere each test reports itself SKIPPED with the reason.
+//
+// The driver's triangle test is not raystack's watertight one, so rays that graze an edge may be decided
+// differently: such rays (by barycentric distance to an edge) and equal-distance hits on the neighbouring
+// triangle of a shared edge (ties) are allowed, at most 0.1% of a batch each; every other ray must give
+// the same primitive and distance.
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "bench/agreement.h"
+#include "bench/bench_scenes.h"
+#include "bench/cpu_tracer.h"
+#include "bench/gpu_tracer.h"
+#include "bench/ray_batches.h"
+#include "bench/traced_scene.h"
+#include "bvh/bvh_traversal.h"
+#include "gpu/vk_check.h"
+#include "gpu/vulkan_context.h"
+
+namespace rs::bench {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+ContextOptions with_ray_query()
+{
+    ContextOptions o{true, std::nullopt};
+    o.ray_query = true;
+    return o;
+}
+
+class RayQueryGpu : public ::testing::Test {
+protected:
+    VulkanContext context{with_ray_query()};
+    void SetUp() override
+    {
+        if (!context.ray_query_enabled())
+            GTEST_SKIP() << "ray query: not offered by this device (" << context.info().name << ", "
+                         << context.info().driver_info << "; Mesa 25 lavapipe has it: tools/mesa_side_by_side.sh run ...)";
+    }
+    void TearDown() override { EXPECT_EQ(context.validation_messages(), 0u) << "Vulkan validation messages"; }
+
+    void expect_agreement(const BenchScene& scene, const std::vector<gpu::TraceRay>& rays, bool any_hit)
+    {
+        ASSERT_FALSE(rays.empty());
+        const TracedScene traced = prepare_scene(scene.positions, {});
+        GpuTracer tracer(context, traced, TraceBackend::ray_query);
+        EXPECT_EQ(tracer.backend(), TraceBackend::ray_query);
+        tracer.set_rays(rays);
+        EXPECT_GT(tracer.trace(any_hit), 0.0);
+        const std::vector<gpu::TraceHit> gpu_hits = tracer.hits();
+        const std::vector<gpu::TraceHit> cpu_hits = trace_on_cpu(traced, rays, any_hit);
+        std::size_t hits = 0;
+        for (const gpu::TraceHit& h : cpu_hits)
+            hits += h.primitive != gpu::RS_TRACE_MISS;
+        EXPECT_GT(hits, rays.size() / 10) << "too few hits for the comparison to mean much";
+        EXPECT_LT(hits, rays.size()) << "every ray hit: misses are untested";
+        auto blockers = [&](std::size_t i) {
+            std::vector<gpu::TraceHit> found;
+            const gpu::TraceRay& r = rays[i];
+            if (const auto h = trace_closest(traced.bvh, traced.triangles, Ray{r.origin, r.direction, r.t_min, r.t_max}))
+                found.push_back({h->t, traced.triangles[h->triangle].source});
+            return found;
+        };
+        const Agreement a = compare_hits(rays, gpu_hits, cpu_hits, scene.positions, any_hit, blockers);
+        EXPECT_EQ(a.other, 0u) << a.summary();
+        EXPECT_EQ(a.ends, 0u) << a.summary();
+        EXPECT_LE(a.ties, rays.size() / 1000) << a.summary();
+        EXPECT_LE(a.edges, rays.size() / 1000) << a.summary();
+    }
+};
+
+TEST_F(RayQueryGpu, QuadHitsAtTheAnalyticDistance)
+{
+    // Two triangles: the square [-1, 1]^2 at z = -2, split along y = x; input order 0 (below the diagonal), 1.
+    BenchScene scene;
+    scene.positions = {{-1, -1, -2}, {1, -1, -2}, {1, 1, -2}, {-1, -1, -2}, {1, 1, -2}, {-1, 1, -2}};
+    const TracedScene traced = prepare_scene(scene.positions, {});
+    std::vector<gpu::TraceRay> rays;
+    for (int i = 0; i < 40; ++i) {
+        const float x = -1.5f + 3.0f * (float(i % 8) + 0.37f) / 8.0f;
+        const float y = -1.5f + 3.0f * (float(i / 8) + 0.61f) / 5.0f;
+        rays.push_back({glm::vec3(x, y, 1.0f), 0.0f, glm::vec3(0, 0, -1), kInf}); // t = 3 where it hits
+    }
+    rays.push_back({glm::vec3(0.5f, -0.5f, 1.0f), 0.0f, glm::vec3(0, 0, -1), 2.5f}); // ends before the quad
+    rays.push_back({glm::vec3(0.5f, -0.5f, 1.0f), 3.5f, glm::vec3(0, 0, -1), kInf}); // starts behind it
+    rays.push_back({glm::vec3(0.5f, -0.5f, 1.0f), 0.0f, glm::vec3(0, 0, -2), kInf}); // t in direction lengths: 1.5
+    rays.push_back({glm::vec3(-0.5f, 0.5f, -3.0f), 0.0f, glm::vec3(0, 0, 1), kInf}); // from behind: no culling, t = 1
+    GpuTracer tracer(context, traced, TraceBackend::ray_query);
+    tracer.set_rays(rays);
+    tracer.trace(false);
+    const std::vector<gpu::TraceHit> hits = tracer.hits();
+    ASSERT_EQ(hits.size(), rays.size());
+    int hit_count = 0;
+    for (std::size_t i = 0; i < 40; ++i) {
+        const glm::vec3 o = rays[i].origin;
+        const bool inside = std::abs(o.x) < 1.0f && std::abs(o.y) < 1.0f;
+        if (!inside) {
+            EXPECT_EQ(hits[i].primitive, gpu::RS_TRACE_MISS) << "ray " << i;
+            EXPECT_EQ(hits[i].t, kInf) << "ray " << i;
+            continue;
+        }
+        ++hit_count;
+        EXPECT_EQ(hits[i].primitive, o.y < o.x ? 0u : 1u) << "ray " << i;
+        EXPECT_NEAR(hits[i].t, 3.0f, 1e-5f) << "ray " << i;
+    }
+    EXPECT_GT(hit_count, 5);
+    EXPECT_LT(hit_count, 35);
+    EXPECT_EQ(hits[40].primitive, gpu::RS_TRACE_MISS);
+    EXPECT_EQ(hits[41].primitive, gpu::RS_TRACE_MISS);
+    EXPECT_EQ(hits[42].primitive, 0u);
+    EXPECT_NEAR(hits[42].t, 1.5f, 1e-5f);
+    EXPECT_EQ(hits[43].primitive, 1u);
+    EXPECT_NEAR(hits[43].t, 1.0f, 1e-5f);
+
+    // Any-hit: the same rays say blocked exactly where they hit, with t = t_max.
+    tracer.trace(true);
+    const std::vector<gpu::TraceHit> blocked = tracer.hits();
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+        EXPECT_EQ(blocked[i].primitive != gpu::RS_TRACE_MISS, hits[i].primitive != gpu::RS_TRACE_MISS) << "ray " << i;
+        if (blocked[i].primitive != gpu::RS_TRACE_MISS) {
+            EXPECT_EQ(blocked[i].t, rays[i].t_max);
+        }
+    }
+}
+
+TEST_F(RayQueryGpu, PrimaryAndIncoherentRaysMatchTheCpuTraversal)
+{
+    const BenchScene scene = generate_scene(Generator::displaced_sphere, 3000, 5);
+    expect_agreement(scene, primary_rays(scene.camera, 48, 32), false);
+    expect_agreement(scene, incoherent_rays(scene.bounds(), 2000, 5), false);
+}
+
+TEST_F(RayQueryGpu, DiffuseAndShadowRaysMatchTheCpuTraversal)
+{
+    const BenchScene scene = generate_scene(Generator::box_city, 3000, 5);
+    const TracedScene traced = prepare_scene(scene.positions, {});
+    const std::vector<gpu::TraceRay> primary = primary_rays(scene.camera, 48, 32);
+    const std::vector<gpu::TraceHit> hits = trace_on_cpu(traced, primary, false);
+    expect_agreement(scene, diffuse_rays(primary, hits, scene.positions, 5), false);
+    expect_agreement(scene, shadow_rays(primary, hits, scene.positions, scene.light), true);
+}
+
+// Without ray queries on the context (every device, Mesa 22.3 included) the backend refuses with the reason.
+TEST(RayQueryBackend, RefusesAContextWithoutRayQueries)
+{
+    VulkanContext plain{ContextOptions{true, std::nullopt}};
+    EXPECT_FALSE(plain.ray_query_enabled());
+    BenchScene scene;
+    scene.positions = {{-1, -1, -2}, {1, -1, -2}, {1, 1, -2}};
+    const TracedScene traced = prepare_scene(scene.positions, {});
+    try {
+        GpuTracer tracer(plain, traced, TraceBackend::ray_query);
+        ADD_FAILURE() << "the ray-query backend was made on a context without ray queries";
+    } catch (const GpuError& e) {
+        EXPECT_NE(std::string(e.what()).find("ray query: not offered by this device"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(plain.validation_messages(), 0u);
+}
+
+} // namespace
+} // namespace rs::bench

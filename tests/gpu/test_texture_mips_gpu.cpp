@@ -1,0 +1,213 @@
+// Mip levels chosen by ray cones (shaders/lib/textures.glsl, docs/textures.md), rendered with raycast and
+// checked against numbers computed here: a one-texel checkerboard minified (far away, head-on; and a floor at
+// grazing angles) must show the checker's mean colour, which every level from 1 on holds exactly, where
+// level 0 would alias to one of the two colours; magnified close up it must still be the bilinear lookup of
+// level 0. Expected pixels are the render of the same scene untextured (white) times the texture value, as
+// raycast's radiance is linear in the base colour here (no specular layer, no metal: material.h).
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "gpu/vulkan_context.h"
+#include "packed/packed_scene.h"
+#include "render/renderer.h"
+#include "support/test_scenes.h"
+
+namespace rs {
+namespace {
+
+constexpr std::uint32_t checker_size = 64;
+const glm::vec3 colour_a(200, 40, 90), colour_b(20, 180, 60); // 8-bit linear
+
+Texture checker()
+{
+    Texture t;
+    t.width = t.height = checker_size;
+    for (std::uint32_t y = 0; y < checker_size; ++y)
+        for (std::uint32_t x = 0; x < checker_size; ++x) {
+            glm::vec3 c = (x + y) % 2 == 0 ? colour_a : colour_b;
+            t.rgba.insert(t.rgba.end(), {std::uint8_t(c.r), std::uint8_t(c.g), std::uint8_t(c.b), 255});
+        }
+    return t;
+}
+
+// The checker's mean as the CPU computes it: the average of its texels.
+glm::vec3 checker_mean()
+{
+    Texture t = checker();
+    glm::dvec3 sum(0.0);
+    for (std::size_t i = 0; i < t.rgba.size(); i += 4)
+        sum += glm::dvec3(t.rgba[i], t.rgba[i + 1], t.rgba[i + 2]);
+    return glm::vec3(sum / double(checker_size * checker_size) / 255.0);
+}
+
+// Bilinear at level 0 with repeat wrapping (texel centres at (i + 1/2) / size).
+glm::vec3 bilinear(const Texture& t, glm::vec2 st)
+{
+    auto texel = [&](long x, long y) {
+        long n = long(checker_size);
+        x = ((x % n) + n) % n;
+        y = ((y % n) + n) % n;
+        const std::uint8_t* p = &t.rgba[4 * std::size_t(y * n + x)];
+        return glm::dvec3(p[0], p[1], p[2]) / 255.0;
+    };
+    double x = double(st.x) * checker_size - 0.5, y = double(st.y) * checker_size - 0.5;
+    double x0 = std::floor(x), y0 = std::floor(y), fx = x - x0, fy = y - y0;
+    long i = long(x0), j = long(y0);
+    return glm::vec3((texel(i, j) * (1 - fx) + texel(i + 1, j) * fx) * (1 - fy) +
+                     (texel(i, j + 1) * (1 - fx) + texel(i + 1, j + 1) * fx) * fy);
+}
+
+Material matte()
+{
+    Material m;
+    m.metallic = 0.0f;
+    m.specular = 0.0f;
+    m.roughness = 1.0f;
+    return m;
+}
+
+// One quad with texture coordinates uv(p) at its corners, lit by a directional light along `light`.
+Scene textured_quad(bool textured, glm::vec3 corner, glm::vec3 u, glm::vec3 v, glm::vec2 (*uv)(glm::vec3), glm::vec3 light,
+                    Camera camera)
+{
+    Scene scene;
+    Material m = matte();
+    if (textured) {
+        scene.textures.push_back(checker());
+        m.base_color_texture.texture = 0;
+    }
+    scene.materials.push_back(m);
+    Mesh quad = test::quad_mesh(corner, u, v, 0);
+    for (glm::vec3 p : quad.positions)
+        quad.texcoords0.push_back(uv(p));
+    test::add_mesh(scene, quad);
+    Light l;
+    l.kind = Light::Kind::directional;
+    l.direction = glm::normalize(light);
+    scene.lights.push_back(l);
+    scene.camera = camera;
+    return scene;
+}
+
+Image render(VulkanContext& context, const Scene& scene, std::uint32_t size)
+{
+    PackedScene packed = pack_scene(scene);
+    Renderer renderer(context, packed, "raycast", make_frame_params(*scene.camera, packed, size, size, 1u, false));
+    renderer.add_samples(1);
+    return renderer.mean();
+}
+
+Camera front_camera()
+{
+    Camera c;
+    c.camera_to_world[3] = glm::vec4(0, 0, 3, 1);
+    c.yfov = 2.0f * std::atan(1.2f / 3.0f);
+    return c;
+}
+
+bool close(glm::vec3 got, glm::vec3 expected, float tolerance)
+{
+    for (int k = 0; k < 3; ++k)
+        if (!(std::abs(got[k] - expected[k]) <= tolerance))
+            return false;
+    return true;
+}
+
+TEST(TextureMipsGpu, DistantCheckerAveragesToItsMean)
+{
+    VulkanContext context{ContextOptions{true, std::nullopt}};
+    // 16 repeats over the quad: 1024 texels across about 27 pixels, about 38 texels a pixel.
+    auto uv = [](glm::vec3 p) { return glm::vec2(p.x + 1.0f, 1.0f - p.y) * 8.0f; };
+    const std::uint32_t size = 32;
+    Image textured = render(context, textured_quad(true, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, uv, {0, 0, -1}, front_camera()), size);
+    Image white = render(context, textured_quad(false, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, uv, {0, 0, -1}, front_camera()), size);
+    const glm::vec3 mean = checker_mean();
+    std::size_t checked = 0, failed = 0;
+    for (std::uint32_t y = 0; y < size; ++y)
+        for (std::uint32_t x = 0; x < size; ++x) {
+            glm::vec2 p = 1.2f * glm::vec2(2.0f * (x + 0.5f) / size - 1.0f, 1.0f - 2.0f * (y + 0.5f) / size);
+            if (std::abs(p.x) > 0.93f || std::abs(p.y) > 0.93f)
+                continue;
+            glm::vec3 expected = white.at(x, y) * mean;
+            bool bad = !close(textured.at(x, y), expected, 4e-3f * white.at(x, y).r);
+            ++checked;
+            failed += bad;
+            EXPECT_FALSE(bad) << "pixel " << x << "," << y << ": " << textured.at(x, y).r << " " << textured.at(x, y).g << " "
+                              << textured.at(x, y).b << ", expected the mean " << expected.r << " " << expected.g << " " << expected.b;
+        }
+    EXPECT_GT(checked, 500u);
+    EXPECT_EQ(failed, 0u);
+    EXPECT_EQ(context.validation_messages(), 0u);
+}
+
+TEST(TextureMipsGpu, CheckerFloorAtGrazingAnglesAveragesWhereTheConeCoversTexels)
+{
+    VulkanContext context{ContextOptions{true, std::nullopt}};
+    // A floor at y = -1 from z = 2 to z = -60, 32 texels a metre, seen from (0, 0, 3) looking along -z.
+    auto uv = [](glm::vec3 p) { return glm::vec2(p.x, p.z) * 0.5f; };
+    const glm::vec3 corner(-30, -1, 2), u(0, 0, -62), v(60, 0, 0); // u x v faces +y
+    const std::uint32_t size = 48;
+    Camera camera = front_camera();
+    Image textured = render(context, textured_quad(true, corner, u, v, uv, {0, -1, 0}, camera), size);
+    Image white = render(context, textured_quad(false, corner, u, v, uv, {0, -1, 0}, camera), size);
+    const glm::vec3 mean = checker_mean();
+    const float tan_half = 1.2f / 3.0f;
+    const float spread = std::atan(2.0f * tan_half / float(size));
+    std::size_t checked = 0, failed = 0;
+    for (std::uint32_t y = size / 2 + 1; y < size; ++y)
+        for (std::uint32_t x = 0; x < size; ++x) {
+            glm::vec3 d = glm::normalize(glm::vec3(tan_half * (2.0f * (x + 0.5f) / size - 1.0f),
+                                                   tan_half * (1.0f - 2.0f * (y + 0.5f) / size), -1.0f));
+            float t = -1.0f / d.y; // distance to y = -1
+            glm::vec3 hit = glm::vec3(0, 0, 3) + t * d;
+            if (!(hit.z < 1.8f && hit.z > -59.0f && std::abs(hit.x) < 29.0f))
+                continue;
+            // The level the ray cone asks for (textures.glsl): 32 texels a metre, cosine clamped at 1/64.
+            float lod = std::log2(32.0f * spread * t / std::max(std::abs(d.y), 1.0f / 64.0f));
+            if (lod < 1.1f)
+                continue; // level 0 takes part: not the mean
+            glm::vec3 expected = white.at(x, y) * mean;
+            bool bad = !close(textured.at(x, y), expected, 4e-3f * white.at(x, y).r + 1e-5f);
+            ++checked;
+            failed += bad;
+            EXPECT_FALSE(bad) << "pixel " << x << "," << y << " (lod " << lod << "): " << textured.at(x, y).r << " "
+                              << textured.at(x, y).g << ", expected the mean " << expected.r << " " << expected.g;
+        }
+    EXPECT_GT(checked, 300u);
+    EXPECT_EQ(failed, 0u);
+    EXPECT_EQ(context.validation_messages(), 0u);
+}
+
+TEST(TextureMipsGpu, MagnifiedCheckerIsLevelZeroBilinear)
+{
+    VulkanContext context{ContextOptions{true, std::nullopt}};
+    // 16 texels across about 27 pixels: magnified, level 0.
+    auto uv = [](glm::vec3 p) { return glm::vec2(p.x + 1.0f, 1.0f - p.y) * 0.125f; };
+    const std::uint32_t size = 32;
+    Image textured = render(context, textured_quad(true, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, uv, {0, 0, -1}, front_camera()), size);
+    Image white = render(context, textured_quad(false, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, uv, {0, 0, -1}, front_camera()), size);
+    const Texture t = checker();
+    std::size_t checked = 0, failed = 0;
+    double away_from_mean = 0.0;
+    for (std::uint32_t y = 0; y < size; ++y)
+        for (std::uint32_t x = 0; x < size; ++x) {
+            glm::vec2 p = 1.2f * glm::vec2(2.0f * (x + 0.5f) / size - 1.0f, 1.0f - 2.0f * (y + 0.5f) / size);
+            if (std::abs(p.x) > 0.93f || std::abs(p.y) > 0.93f)
+                continue;
+            glm::vec3 lookup = bilinear(t, glm::vec2(p.x + 1.0f, 1.0f - p.y) * 0.125f);
+            glm::vec3 expected = white.at(x, y) * lookup;
+            bool bad = !close(textured.at(x, y), expected, 2e-3f * white.at(x, y).r);
+            ++checked;
+            failed += bad;
+            away_from_mean += std::abs(lookup.g - checker_mean().g);
+            EXPECT_FALSE(bad) << "pixel " << x << "," << y << ": " << textured.at(x, y).g << ", expected " << expected.g;
+        }
+    EXPECT_GT(checked, 500u);
+    EXPECT_EQ(failed, 0u);
+    EXPECT_GT(away_from_mean / double(checked), 0.05) << "the lookups should differ from the mean, or the test proves little";
+    EXPECT_EQ(context.validation_messages(), 0u);
+}
+
+} // namespace
+} // namespace rs
