@@ -331,11 +331,12 @@ struct Bins {
     }
 };
 
-// Nodes this small are split by a full sweep over the sorted centroids instead of by bins: exact SAH costs
-// less here than clearing and sweeping 3 x bins bins, and most nodes of a tree are this small.
+// Nodes of at most kSweepBelow primitives are split by a full sweep over the sorted centroids instead of by
+// bins: exact SAH costs less there than clearing and sweeping 3 x 16 bins, and most nodes of a tree are
+// that small. kSweepMax is the capacity of the sweep's arrays (on the stack).
 constexpr std::uint32_t kSweepMax = 64;
-static std::uint32_t gSweep = getenv("RS_SWEEP") ? atoi(getenv("RS_SWEEP")) : 16;
-
+constexpr std::uint32_t kSweepBelow = 16;
+static_assert(kSweepBelow <= kSweepMax);
 
 // Bins for a node of n primitives. The large nodes near the root dominate the SAH cost, and there a bin
 // boundary misplaced by 1/bins of the extent costs most (a city's streets fall between 32 bins); their
@@ -635,7 +636,7 @@ void build_subtree(PrimRef* refs, const Task& root, const Settings& settings, st
             continue;
         }
 
-        const bool sweep = n <= gSweep;
+        const bool sweep = n <= kSweepBelow;
         if (!sweep && !task.binned)
             task.map = BinMap(task.centroids, bins_for(n, settings.bins));
         const BinMap& map = task.map; // the sweep needs none
@@ -693,7 +694,7 @@ void build_subtree(PrimRef* refs, const Task& root, const Settings& settings, st
             // Children binned here: those that will be binned at all, except where their own pass can run
             // on all threads or they are left for later.
             auto bin_here = [&](Task& child, std::uint32_t count) {
-                child.binned = count > gSweep && !(pool && count >= kParallelBinMin) && !(deferred && count <= defer_size);
+                child.binned = count > kSweepBelow && !(pool && count >= kParallelBinMin) && !(deferred && count <= defer_size);
                 if (child.binned)
                     child.map = BinMap(child.centroids, bins_for(count, settings.bins));
                 return child.binned;

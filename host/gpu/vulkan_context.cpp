@@ -365,10 +365,12 @@ void VulkanContext::submit_and_wait(const std::function<void(VkCommandBuffer)>& 
         submit.commandBufferCount = 1;
         submit.pCommandBuffers = &cmd;
         vk_check(vkQueueSubmit(queue_, 1, &submit, fence), "vkQueueSubmit");
-        // Dispatches are sized to finish in well under a second; a minute means the device is stuck.
-        VkResult r = vkWaitForFences(device_, 1, &fence, VK_TRUE, 60ull * 1000 * 1000 * 1000);
+        // Dispatches are sized to finish in well under a second; ten minutes means the device is stuck. The
+        // bound is that wide because llvmpipe JIT-compiles a shader at its first dispatch, inside this wait:
+        // Mesa 25 lavapipe took up to 175 s for the raycast kernel on a loaded 2-core machine (empty shader cache).
+        VkResult r = vkWaitForFences(device_, 1, &fence, VK_TRUE, 600ull * 1000 * 1000 * 1000);
         if (r == VK_TIMEOUT)
-            throw GpuError("GPU work did not finish within 60 s");
+            throw GpuError("GPU work did not finish within 600 s");
         vk_check(r, "vkWaitForFences");
     } catch (...) {
         vkDeviceWaitIdle(device_);

@@ -51,12 +51,17 @@ std::vector<gpu::Emitter> build_emitters(const std::vector<gpu::Triangle>& trian
         power.push_back(double(luminance) * area);
         total += power.back();
     }
-    // Grouped by material, so that an area light's primitives (it owns its material) are one range.
+    // Grouped by material, so that an area light's primitives (it owns its material) are one range; within
+    // a material in scene order (Triangle::source), not leaf order, so that the table does not depend on
+    // how the BVH was built: the instanced and the flattened packing of a scene (docs/instancing.md) have
+    // different world BLASes, but pick the same emitter for the same random number.
     std::vector<std::size_t> order(emitters.size());
     for (std::size_t k = 0; k < order.size(); ++k)
         order[k] = k;
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-        return triangles[emitters[a].primitive].material < triangles[emitters[b].primitive].material;
+        const gpu::Triangle& ta = triangles[emitters[a].primitive];
+        const gpu::Triangle& tb = triangles[emitters[b].primitive];
+        return ta.material != tb.material ? ta.material < tb.material : ta.source < tb.source;
     });
     std::vector<gpu::Emitter> sorted_emitters;
     std::vector<double> sorted_power;

@@ -72,6 +72,7 @@ PackedTextures pack_textures(const Scene& scene, std::vector<gpu::Material>& mat
         materials[i].clearcoat_textures.x = record(m.clearcoat_texture);
         materials[i].clearcoat_textures.y = record(m.clearcoat_roughness_texture);
         materials[i].clearcoat_textures.z = record(m.clearcoat_normal_texture);
+        materials[i].clearcoat_textures.w = record(m.transmission_texture);
     }
     return packed;
 }

@@ -300,8 +300,11 @@ private:
         }
         if (const tinygltf::Value* e = extension(m.extensions, "KHR_materials_ior"))
             r.ior = static_cast<float>(number(*e, "ior", 1.5));
-        if (const tinygltf::Value* e = extension(m.extensions, "KHR_materials_transmission"))
+        if (const tinygltf::Value* e = extension(m.extensions, "KHR_materials_transmission")) {
             r.transmission = static_cast<float>(number(*e, "transmissionFactor", 0.0));
+            r.transmission_texture = extension_texture(*e, "transmissionTexture",
+                                                       item("materials", index) + ".extensions.KHR_materials_transmission");
+        }
         // KHR_materials_volume: thicknessFactor 0 (its default) means thin-walled, anything more a volume.
         if (const tinygltf::Value* e = extension(m.extensions, "KHR_materials_volume")) {
             const std::string at = item("materials", index) + ".extensions.KHR_materials_volume";

@@ -523,7 +523,8 @@ private:
             for (Material& m : loaded.materials)
                 for (TextureRef* ref : {&m.base_color_texture, &m.metallic_roughness_texture, &m.normal_texture,
                                         &m.emissive_texture, &m.occlusion_texture, &m.clearcoat_texture,
-                                        &m.clearcoat_roughness_texture, &m.clearcoat_normal_texture})
+                                        &m.clearcoat_roughness_texture, &m.clearcoat_normal_texture,
+                                        &m.transmission_texture})
                     if (ref->present())
                         ref->texture += texture_base;
             scene_.textures.insert(scene_.textures.end(), std::make_move_iterator(loaded.textures.begin()),

@@ -91,6 +91,7 @@ struct Material {
     TextureRef normal_texture;             // linear tangent-space normal map, scale in TextureRef::scale
     TextureRef emissive_texture;           // sRGB; multiplies emission
     TextureRef occlusion_texture;          // linear, R; read but unused (a path tracer computes occlusion)
+    TextureRef transmission_texture;       // linear, R multiplies transmission (KHR_materials_transmission)
     TextureRef clearcoat_texture;          // linear, R multiplies clearcoat
     TextureRef clearcoat_roughness_texture; // linear, G multiplies clearcoat_roughness
     TextureRef clearcoat_normal_texture;   // linear tangent-space normal map of the coat, scale in TextureRef::scale

@@ -39,27 +39,44 @@ Surface surface_at(Hit hit, vec3 direction)
     surface_point(tri, hit.bary, s.position, ng);
     vec3 ns = ng;
     s.tangent = vec4(0.0);
+    if (hit.instance != 0u) {
+        // An instanced mesh's primitive is in its object space (docs/instancing.md): positions by the
+        // placement, normals by its inverse transpose.
+        s.position = instance_point_to_world(hit.instance, s.position);
+        ng = normalize(instance_normal_to_world(hit.instance, ng));
+        ns = ng;
+    }
     if ((tri.flags & RS_TRIANGLE_HAS_NORMALS) != 0u) {
         TriangleShading sh = shading[hit.triangle];
-        vec3 n = sh.n0.xyz * hit.bary.x + sh.n1.xyz * hit.bary.y + sh.n2.xyz * hit.bary.z;
+        vec3 n0 = sh.n0.xyz, n1 = sh.n1.xyz, n2 = sh.n2.xyz;
+        vec4 t0 = decode_tangent(sh.n0.w), t1 = decode_tangent(sh.n1.w), t2 = decode_tangent(sh.n2.w);
+        if (hit.instance != 0u) {
+            // Vertex by vertex, each renormalised, before interpolating: the placed mesh's vertex normals and
+            // tangents are the unit transformed ones (flatten(), host/scene/scene.cpp). Interpolating in
+            // object space and transforming the result weights the vertices differently under a non-uniform
+            // scale. Tangents go by the linear part, their handedness flips with a mirroring placement.
+            n0 = instance_normal_to_world(hit.instance, n0);
+            n1 = instance_normal_to_world(hit.instance, n1);
+            n2 = instance_normal_to_world(hit.instance, n2);
+            n0 = length(n0) > 0.0 ? normalize(n0) : n0;
+            n1 = length(n1) > 0.0 ? normalize(n1) : n1;
+            n2 = length(n2) > 0.0 ? normalize(n2) : n2;
+            float handedness = instance_mirrors(hit.instance) ? -1.0 : 1.0;
+            t0 = vec4(instance_vector_to_world(hit.instance, t0.xyz), t0.w * handedness);
+            t1 = vec4(instance_vector_to_world(hit.instance, t1.xyz), t1.w * handedness);
+            t2 = vec4(instance_vector_to_world(hit.instance, t2.xyz), t2.w * handedness);
+            t0.xyz = length(t0.xyz) > 0.0 ? normalize(t0.xyz) : t0.xyz;
+            t1.xyz = length(t1.xyz) > 0.0 ? normalize(t1.xyz) : t1.xyz;
+            t2.xyz = length(t2.xyz) > 0.0 ? normalize(t2.xyz) : t2.xyz;
+        }
+        vec3 n = n0 * hit.bary.x + n1 * hit.bary.y + n2 * hit.bary.z;
         float len = length(n);
         if (len > 0.0)
             ns = n / len;
-        vec4 t0 = decode_tangent(sh.n0.w), t1 = decode_tangent(sh.n1.w), t2 = decode_tangent(sh.n2.w);
         if (t0.w != 0.0 && t1.w != 0.0 && t2.w != 0.0) {
             vec4 t = t0 * hit.bary.x + t1 * hit.bary.y + t2 * hit.bary.z;
             s.tangent = vec4(t.xyz, t.w < 0.0 ? -1.0 : 1.0);
         }
-    }
-    if (hit.instance != 0u) {
-        // An instanced mesh's primitive is in its object space (docs/instancing.md): positions by the
-        // placement, normals by its inverse transpose, tangents by its linear part.
-        s.position = instance_point_to_world(hit.instance, s.position);
-        ng = normalize(instance_normal_to_world(hit.instance, ng));
-        ns = normalize(instance_normal_to_world(hit.instance, ns));
-        s.tangent.xyz = instance_vector_to_world(hit.instance, s.tangent.xyz);
-        if (instance_mirrors(hit.instance))
-            s.tangent.w = -s.tangent.w;
     }
     s.front_face = dot(ng, direction) < 0.0;
     if (!s.front_face) {

@@ -119,7 +119,8 @@ vec3 normal_mapped(Surface s, uint index)
 
 // The material at a hit with its textures applied: baseColor (sRGB, decoded on the host) multiplies
 // base_color and alpha; metallicRoughness's B multiplies metallic and G roughness; emissive multiplies the
-// emitted radiance; and the classic terms are derived again from the result. A normal texture replaces
+// emitted radiance; transmissionTexture's R multiplies the transmission factor; and the classic terms are
+// derived again from the result. A normal texture replaces
 // s.shading_normal. Occlusion is not applied (a ray tracer computes occlusion). Materials without textures
 // come back exactly as stored.
 Material material_at(inout Surface s)
@@ -136,9 +137,12 @@ Material material_at(inout Surface s)
     }
     if (t.w < n)
         m.emission.rgb *= sample_material_texture(t.w, s).rgb;
+    uint transmission = m.clearcoat_textures.w; // KHR_materials_transmission: R multiplies the factor
+    if (transmission < n)
+        m.pbr.w *= sample_material_texture(transmission, s).r;
     if (t.z < n)
         s.shading_normal = normal_mapped(s, t.z);
-    if (t.x < n || t.y < n)
+    if (t.x < n || t.y < n || transmission < n)
         derive_classic_terms(m);
     return m;
 }

@@ -117,7 +117,8 @@ struct Material {
     vec4 clearcoat;      // KHR_materials_clearcoat: x: clearcoatFactor (0: no coat), y: clearcoatRoughness
                          // (alpha = roughness^2); z, w unused (the normal texture's scale is in its record)
     uvec4 clearcoat_textures; // TextureRecord indices as in `textures`: x clearcoatTexture (R),
-                              // y clearcoatRoughnessTexture (G), z clearcoatNormalTexture; w unused
+                              // y clearcoatRoughnessTexture (G), z clearcoatNormalTexture; w the
+                              // KHR_materials_transmission transmissionTexture (R), in this vector for space
 };
 RS_CONST(uint, RS_MATERIAL_DOUBLE_SIDED, 1u); // both faces emit and shade as front faces (glTF doubleSided)
 RS_CONST(uint, RS_MATERIAL_FRESNEL, 2u);      // whitted mixes reflection and refraction by Schlick's F
@@ -141,8 +142,9 @@ struct Instance {
 RS_CONST(uint, RS_INSTANCE_WORLD, 0xFFFFFFFFu);
 
 // An emissive primitive, for sampling light sources by their power (next-event estimation, soft
-// shadows). The table lists every primitive whose material emits, grouped by material and in leaf order
-// within a material, so that the primitives of one area light (which owns its material) are contiguous.
+// shadows). The table lists every primitive whose material emits, grouped by material and in scene order
+// (Triangle::source) within a material, so that the primitives of one area light (which owns its material)
+// are contiguous and the table does not depend on the BVH (host/packed/packed_scene.cpp, build_emitters).
 struct Emitter {
     uint primitive; // index into Triangle[]
     float cdf;      // probability of choosing this emitter or one before it (the last is 1)

@@ -1,10 +1,12 @@
 // Every glTF file of Debian's assimp-testmodels (Khronos sample and generator models, deliberately broken
 // files among them) either renders a non-empty image or fails with one error line and a non-zero exit:
-// never a crash (a signal), a hang, or a half-written file. The test writes a table of what each file did
-// to gltf-corpus.md in the test's scratch folder and prints its path; docs/gltf-corpus.md is a copy.
+// never a crash (a signal), a hang (each run has a time limit), or a half-written file. The test writes a
+// table of what each file did to gltf-corpus.md in the test's scratch folder and prints its path; the
+// messages name files relative to the corpus folder, so that docs/gltf-corpus.md is a verbatim copy.
 // CI runs it under the sanitize preset too (docs/sanitizers.md), where raystack is instrumented and any
 // ASan, UBSan or LeakSanitizer report on its stderr fails the file.
 #include <algorithm>
+#include <chrono>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -34,6 +36,18 @@ std::vector<fs::path> corpus()
 
 std::string first_line(const std::string& s) { return s.substr(0, s.find('\n')); }
 
+// `s` with every occurrence of `prefix` removed: the table names files relative to the corpus folder.
+std::string without(std::string s, const std::string& prefix)
+{
+    for (std::size_t at = s.find(prefix); at != std::string::npos; at = s.find(prefix, at))
+        s.erase(at, prefix.size());
+    return s;
+}
+
+// Far above what any file of the corpus takes (under a minute on lavapipe, sanitized, on 2 loaded cores):
+// a run still going after it is a hang.
+constexpr std::chrono::seconds per_file_limit(240);
+
 TEST(GltfCorpus, EveryFileRendersOrFailsClearly)
 {
     std::vector<fs::path> files = corpus();
@@ -42,16 +56,19 @@ TEST(GltfCorpus, EveryFileRendersOrFailsClearly)
     fs::path dir = test::scratch_dir();
     std::ofstream table(dir / "gltf-corpus.md");
     table << "# Debian's assimp-testmodels glTF 2.0 files through `raystack render`\n\n"
-          << "Written by the test GltfCorpus.EveryFileRendersOrFailsClearly (tests/cli/test_gltf_corpus.cpp), "
+          << "Written by the test GltfCorpus.EveryFileRendersOrFailsClearly (tests/corpus/test_gltf_corpus.cpp), "
           << "rendering each file at 32x32, 1 spp, integrator raycast.\n\n| file | result | message |\n|---|---|---|\n";
     int rendered = 0, refused = 0;
     for (std::size_t i = 0; i < files.size(); ++i) {
         const fs::path& file = files[i];
         fs::path out = dir / (std::to_string(i) + "-" + file.stem().string() + ".png");
-        auto r = test::run_raystack({"render", file.string(), "-o", out.string(), "--width", "32", "--height", "32"});
+        auto r = test::run_raystack({"render", file.string(), "-o", out.string(), "--width", "32", "--height", "32"},
+                                    per_file_limit);
         std::string name = fs::relative(file, *test::assimp_gltf_dir()).string();
         SCOPED_TRACE(name);
+        ASSERT_FALSE(r.timed_out) << "still running after " << per_file_limit.count() << " s: " << r.err;
         ASSERT_LT(r.exit_code, 128) << "killed by a signal: " << r.err;
+        r.err = without(r.err, test::assimp_gltf_dir()->string() + "/");
         // ASan and UBSan exit with 1 by default, which would pass for a clean refusal.
         ASSERT_EQ(r.err.find("Sanitizer"), std::string::npos) << "a sanitizer report:\n" << r.err;
         std::string errors;

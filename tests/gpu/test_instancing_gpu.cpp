@@ -71,5 +71,73 @@ TEST_F(InstancingGpu, RaycastInstancedMatchesCpuReference)
     EXPECT_GT(c.max_value, 0.05);
 }
 
+// Issue 6: a thousand placements of a 100k-triangle mesh render on lavapipe in about the memory of one copy.
+// The bound is the scene packed with the mesh placed once (its triangles and BLAS, what a single-level BVH
+// stores) plus one Instance record per placement and a top level of at most 2n - 1 nodes, with 25% to spare
+// for the fixed buffers (frame, accumulation, counters); flattened, the same scene would take a thousand
+// copies. The image is checked against the CPU reference traversing the same two levels.
+TEST_F(InstancingGpu, ThousandInstancesOfA100kTriangleMeshRenderInTheMemoryOfOneCopy)
+{
+    constexpr int columns = 40, rows = 25;
+    Scene scene;
+    Material floor;
+    floor.base_color = glm::vec3(0.5f);
+    Material lump;
+    lump.base_color = glm::vec3(0.7f, 0.4f, 0.3f);
+    scene.materials = {floor, lump};
+    test::add_mesh(scene, test::quad_mesh({-25.0f, 0.0f, 15.0f}, {50.0f, 0.0f, 0.0f}, {0.0f, 0.0f, -30.0f}, 0));
+    // 2 x 250 x (201 - 1) = 100000 triangles: the poles' rings are single triangles.
+    scene.meshes.push_back(test::sphere_mesh({0.0f, 0.0f, 0.0f}, 0.4f, 250, 201, 1));
+    ASSERT_EQ(scene.meshes[1].triangles.size(), 100000u);
+    Light sun;
+    sun.kind = Light::Kind::directional;
+    sun.direction = glm::normalize(glm::vec3(-0.4f, -1.0f, -0.3f));
+    sun.intensity = 2.0f;
+    scene.lights = {sun};
+    scene.camera = test::look_at({0.0f, 12.0f, 14.0f}, {0.0f, 0.0f, -6.0f}, {0.0f, 1.0f, 0.0f}, 60.0f);
+
+    Scene single = scene; // the mesh placed once: one copy and its BLAS
+    single.instances.push_back({1u, glm::mat4(1.0f)});
+    for (int z = 0; z < rows; ++z)
+        for (int x = 0; x < columns; ++x) {
+            const float s = 0.6f + 0.1f * float((x * 7 + z * 3) % 5); // some variety in size and squash
+            glm::mat4 m = glm::translate(glm::mat4(1.0f), glm::vec3(float(x - columns / 2) + 0.5f, 0.4f * s, 5.0f - float(z)));
+            m = glm::scale(glm::rotate(m, float(x + z), glm::vec3(0, 1, 0)), glm::vec3(s, s * (x % 2 ? 0.8f : 1.0f), s));
+            scene.instances.push_back({1u, m});
+        }
+    ASSERT_EQ(scene.instances.size(), 1u + columns * rows);
+
+    const PackedScene one = pack_scene(single);
+    ASSERT_EQ(one.instancing.instances, 0u);
+    const PackedScene packed = pack_scene(scene);
+    EXPECT_EQ(packed.instancing.instanced_meshes, 1u);
+    EXPECT_EQ(packed.instancing.instances, std::size_t(columns * rows) + 1); // and the world BLAS (the floor)
+    EXPECT_EQ(packed.instancing.blas_triangles, 100000u);
+    EXPECT_EQ(packed.instancing.instanced_triangles, std::size_t(columns * rows) * 100000u);
+
+    gpu::FrameParams frame = make_frame_params(*scene.camera, packed, 64, 64, 3u, false);
+    Renderer renderer(context, packed, "raycast", frame);
+    renderer.add_samples(1);
+    std::uint64_t device_bytes = 0;
+    for (const Renderer::DeviceBuffer& b : renderer.device_buffers())
+        device_bytes += b.bytes;
+    const std::uint64_t copy_bytes = one.bvh.nodes.size() * sizeof(gpu::BvhNode) +
+                                     one.triangles.size() * sizeof(gpu::Triangle) +
+                                     one.shading.size() * sizeof(gpu::TriangleShading) +
+                                     one.texcoords.size() * sizeof(gpu::TriangleTexcoords);
+    const std::uint64_t placements = columns * rows;
+    const std::uint64_t ideal = copy_bytes + (placements + 1) * sizeof(gpu::Instance) + (2 * placements + 1) * sizeof(gpu::BvhNode);
+    EXPECT_LE(double(device_bytes), 1.25 * double(ideal)) << device_bytes << " bytes on the device";
+    EXPECT_LT(device_bytes, placements * copy_bytes / 100) << "the flattened scene would take " << placements * copy_bytes;
+
+    const Image gpu_image = renderer.mean();
+    const Image cpu_image = render_raycast_reference(packed, frame, 1);
+    const test::PixelComparison c = test::compare_pixels(gpu_image, cpu_image, 1e-3, 1e-4);
+    EXPECT_LE(c.outlier_fraction, 0.01);
+    EXPECT_LE(c.mean_abs_difference, 1e-3);
+    EXPECT_GT(c.max_value, 0.05);
+    EXPECT_EQ(renderer.counts().truncated_invocations, 0u);
+}
+
 } // namespace
 } // namespace rs

@@ -1,9 +1,12 @@
 // Textured shading on the GPU (shaders/lib/textures.glsl through raycast) against a CPU computation: a quad
-// facing the camera with a base-colour texture under KHR_texture_transform and repeat wrapping. The
+// facing the camera with a base-colour texture under KHR_texture_transform, each wrap mode, bilinear and
+// NEAREST filtering, read through TEXCOORD_0 or TEXCOORD_1. The
 // material has no specular layer and no metal, so raycast's radiance is linear in the base colour per
 // channel (host/scene/material.h: kd = base, ka = 0.05 kd, ks = 0): the expected pixel is the CPU
 // reference render of the untextured white quad times the base factor times a bilinear lookup computed
-// here, independently of the shader, at the point the pixel's centre ray hits.
+// here, independently of the shader, at the point the pixel's centre ray hits (plus the emission, for the
+// emissive slot). The metallicRoughness test compares with the CPU reference of the multiplied factors.
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -11,6 +14,7 @@
 #include "gpu/vulkan_context.h"
 #include "packed/packed_scene.h"
 #include "reference/raycast_reference.h"
+#include "reference/whitted_reference.h"
 #include "render/renderer.h"
 #include "scene/gltf_textures.h"
 
@@ -19,16 +23,29 @@ namespace {
 
 constexpr std::uint32_t tex_size = 4;
 
-// A quad (-1, -1, 0) to (1, 1, 0) with u = x + 1, v = 1 - y (so uv spans [0, 2]: the texture repeats twice),
-// seen from (0, 0, 3) with half the image height covering 1.2 m at the quad, lit head-on.
-Scene quad_scene(bool textured)
+// The sampler and texture coordinate set of a test's texture.
+struct Sampling {
+    Texture::Wrap wrap_s = Texture::Wrap::repeat;
+    Texture::Wrap wrap_t = Texture::Wrap::repeat;
+    bool nearest = false;
+    std::uint32_t texcoord = 0;
+    bool emissive = false; // the texture is the emissive one (the base colour stays white)
+    glm::mat3 transform = texture_transform(glm::vec2(0.25f, -0.1f), 0.3f, glm::vec2(1.0f, 1.5f));
+};
+
+// A quad (-1, -1, 0) to (1, 1, 0) with u = x + 1, v = 1 - y (so uv spans [0, 2]: the texture repeats twice)
+// in the sampling's TEXCOORD set (the other set holds a constant that would show as one flat colour), seen
+// from (0, 0, 3) with half the image height covering 1.2 m at the quad, lit head-on.
+Scene quad_scene(bool textured, const Sampling& sampling = {})
 {
     Scene scene;
     Mesh mesh;
     mesh.positions = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
     mesh.normals.assign(4, glm::vec3(0, 0, 1));
-    for (glm::vec3 p : mesh.positions)
-        mesh.texcoords0.push_back(glm::vec2(p.x + 1.0f, 1.0f - p.y));
+    for (glm::vec3 p : mesh.positions) {
+        (sampling.texcoord == 1 ? mesh.texcoords1 : mesh.texcoords0).push_back(glm::vec2(p.x + 1.0f, 1.0f - p.y));
+        (sampling.texcoord == 1 ? mesh.texcoords0 : mesh.texcoords1).push_back(glm::vec2(0.3f, 0.7f));
+    }
     mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
     mesh.triangle_materials = {0, 0};
     scene.meshes.push_back(mesh);
@@ -38,14 +55,19 @@ Scene quad_scene(bool textured)
     m.specular = 0.0f;
     m.roughness = 0.5f;
     if (textured) {
-        m.base_color = glm::vec3(0.8f, 1.0f, 0.5f);
+        (sampling.emissive ? m.emission : m.base_color) = glm::vec3(0.8f, 1.0f, 0.5f);
         Texture t;
         t.width = t.height = tex_size;
         for (std::uint32_t i = 0; i < 4 * tex_size * tex_size; ++i)
             t.rgba.push_back(std::uint8_t((i * 67u + 13u) % 256u));
+        t.wrap_s = sampling.wrap_s;
+        t.wrap_t = sampling.wrap_t;
+        t.nearest = sampling.nearest;
         scene.textures.push_back(t);
-        m.base_color_texture.texture = 0;
-        m.base_color_texture.transform = texture_transform(glm::vec2(0.25f, -0.1f), 0.3f, glm::vec2(1.0f, 1.5f));
+        TextureRef& ref = sampling.emissive ? m.emissive_texture : m.base_color_texture;
+        ref.texture = 0;
+        ref.texcoord = sampling.texcoord;
+        ref.transform = sampling.transform;
     }
     scene.materials.push_back(m);
     Light light;
@@ -60,16 +82,33 @@ Scene quad_scene(bool textured)
     return scene;
 }
 
-// Bilinear filtering with repeat wrapping, texel centres at (i + 1/2) / size (OpenGL's GL_LINEAR).
-glm::vec3 bilinear(const Texture& t, glm::vec2 st)
+// A texel index under a wrap mode, as OpenGL 4.6 (8.14.2, table 8.20) defines them: REPEAT i mod n,
+// CLAMP_TO_EDGE clamp(i, 0, n - 1), MIRRORED_REPEAT (n - 1) - mirror((i mod 2n) - n), mirror(a) = a >= 0 ? a
+// : -(1 + a).
+long wrap_index(long i, Texture::Wrap mode)
+{
+    const long n = long(tex_size);
+    if (mode == Texture::Wrap::clamp)
+        return std::clamp(i, 0L, n - 1);
+    if (mode == Texture::Wrap::mirror) {
+        long a = ((i % (2 * n)) + 2 * n) % (2 * n) - n;
+        return (n - 1) - (a >= 0 ? a : -(1 + a));
+    }
+    return ((i % n) + n) % n;
+}
+
+// Bilinear filtering, texel centres at (i + 1/2) / size (OpenGL's GL_LINEAR), or the texel containing st
+// for NEAREST.
+glm::vec3 lookup(const Texture& t, glm::vec2 st)
 {
     auto texel = [&](long x, long y) {
-        long n = long(tex_size);
-        x = ((x % n) + n) % n;
-        y = ((y % n) + n) % n;
-        const std::uint8_t* p = &t.rgba[4 * std::size_t(y * n + x)];
+        x = wrap_index(x, t.wrap_s);
+        y = wrap_index(y, t.wrap_t);
+        const std::uint8_t* p = &t.rgba[4 * std::size_t(y * long(tex_size) + x)];
         return glm::dvec3(p[0], p[1], p[2]) / 255.0;
     };
+    if (t.nearest)
+        return glm::vec3(texel(long(std::floor(double(st.x) * tex_size)), long(std::floor(double(st.y) * tex_size))));
     double x = double(st.x) * tex_size - 0.5, y = double(st.y) * tex_size - 0.5;
     double x0 = std::floor(x), y0 = std::floor(y), fx = x - x0, fy = y - y0;
     long i = long(x0), j = long(y0);
@@ -78,11 +117,12 @@ glm::vec3 bilinear(const Texture& t, glm::vec2 st)
     return glm::vec3(top * (1 - fy) + bottom * fy);
 }
 
-TEST(TexturesGpu, RaycastBaseColourTextureMatchesCpuBilinearLookups)
+// Renders the textured quad with raycast and checks every third pixel against the CPU lookup.
+void expect_lookups(const Sampling& sampling)
 {
     VulkanContext context{ContextOptions{true, std::nullopt}};
     const std::uint32_t size = 64;
-    Scene textured = quad_scene(true);
+    Scene textured = quad_scene(true, sampling);
     PackedScene packed = pack_scene(textured);
     gpu::FrameParams frame = make_frame_params(*textured.camera, packed, size, size, 1u, false);
     Image gpu_image;
@@ -96,7 +136,7 @@ TEST(TexturesGpu, RaycastBaseColourTextureMatchesCpuBilinearLookups)
     Image white_image = render_raycast_reference(packed_white, make_frame_params(*white.camera, packed_white, size, size, 1u, false), 1);
 
     const Texture& t = textured.textures[0];
-    const glm::mat3 transform = textured.materials[0].base_color_texture.transform;
+    const glm::mat3 transform = sampling.transform;
     std::size_t checked = 0, failed = 0;
     double spread = 0.0;
     for (std::uint32_t y = 2; y < size; y += 3)
@@ -107,7 +147,15 @@ TEST(TexturesGpu, RaycastBaseColourTextureMatchesCpuBilinearLookups)
             if (std::abs(p.x) > 0.97f || std::abs(p.y) > 0.97f)
                 continue;
             glm::vec3 st = transform * glm::vec3(p.x + 1.0f, 1.0f - p.y, 1.0f);
-            glm::vec3 expected = white_image.at(x, y) * glm::vec3(0.8f, 1.0f, 0.5f) * bilinear(t, glm::vec2(st));
+            if (t.nearest) {
+                // Within float rounding of a texel edge the GPU may pick either neighbour.
+                glm::vec2 texel = glm::vec2(st) * float(tex_size);
+                if (std::abs(texel.x - std::round(texel.x)) < 1e-3f || std::abs(texel.y - std::round(texel.y)) < 1e-3f)
+                    continue;
+            }
+            // raycast's radiance is Le + (ka + kd n.l) E: linear in kd = base colour, plus the emission.
+            glm::vec3 factor_times_texel = glm::vec3(0.8f, 1.0f, 0.5f) * lookup(t, glm::vec2(st));
+            glm::vec3 expected = sampling.emissive ? white_image.at(x, y) + factor_times_texel : white_image.at(x, y) * factor_times_texel;
             glm::vec3 got = gpu_image.at(x, y);
             ++checked;
             bool bad = false;
@@ -122,6 +170,183 @@ TEST(TexturesGpu, RaycastBaseColourTextureMatchesCpuBilinearLookups)
     EXPECT_EQ(failed, 0u);
     EXPECT_GT(spread / double(checked), 0.05) << "the expected colours hardly vary: the test would prove little";
     EXPECT_EQ(context.validation_messages(), 0u);
+}
+
+TEST(TexturesGpu, RaycastBaseColourTextureMatchesCpuBilinearLookups) { expect_lookups({}); }
+
+// The transform reaches outside [0, 1] on both sides of both axes (s in [-0.6, 1.4], t in [-0.5, 2.5]), so
+// every wrap mode decides texels.
+TEST(TexturesGpu, ClampAndMirrorWrapNearestFilterAndTexcoordOne)
+{
+    Sampling sampling;
+    sampling.wrap_s = Texture::Wrap::clamp;
+    sampling.wrap_t = Texture::Wrap::mirror;
+    sampling.nearest = true;
+    sampling.texcoord = 1;
+    sampling.transform = texture_transform(glm::vec2(-0.6f, -0.5f), 0.0f, glm::vec2(1.0f, 1.5f));
+    expect_lookups(sampling);
+}
+
+TEST(TexturesGpu, EmissiveTextureMultipliesTheEmission)
+{
+    Sampling sampling;
+    sampling.emissive = true;
+    expect_lookups(sampling);
+}
+
+// metallicRoughness (3.9.2: B multiplies metallicFactor, G roughnessFactor) with a constant texel: the
+// textured quad must render as the CPU reference of an untextured quad whose factors are the products,
+// through the classic terms the shader derives again from the textured parameters.
+TEST(TexturesGpu, MetallicRoughnessTextureScalesTheFactors)
+{
+    VulkanContext context{ContextOptions{true, std::nullopt}};
+    const std::uint32_t size = 48;
+    const float metallic = 0.9f, roughness = 0.8f;
+    const std::uint8_t green = 100, blue = 150;
+    auto scene_with = [&](bool textured) {
+        Scene scene = quad_scene(false);
+        Material& m = scene.materials[0];
+        m.base_color = glm::vec3(0.9f, 0.6f, 0.3f);
+        m.specular = 1.0f;
+        if (textured) {
+            m.metallic = metallic;
+            m.roughness = roughness;
+            Texture t;
+            t.width = t.height = 2;
+            for (int i = 0; i < 4; ++i)
+                for (std::uint8_t c : {std::uint8_t(30), green, blue, std::uint8_t(255)})
+                    t.rgba.push_back(c);
+            scene.textures.push_back(t);
+            m.metallic_roughness_texture.texture = 0;
+        } else {
+            m.metallic = metallic * float(blue) / 255.0f;
+            m.roughness = roughness * float(green) / 255.0f;
+        }
+        scene.lights[0].direction = glm::normalize(glm::vec3(0.3f, 0.2f, -1.0f));
+        return scene;
+    };
+    Scene textured = scene_with(true);
+    PackedScene packed = pack_scene(textured);
+    Image gpu_image;
+    {
+        Renderer renderer(context, packed, "raycast", make_frame_params(*textured.camera, packed, size, size, 1u, false));
+        renderer.add_samples(1);
+        gpu_image = renderer.mean();
+    }
+    auto reference = [&](Scene s) {
+        PackedScene p = pack_scene(s);
+        return render_raycast_reference(p, make_frame_params(*s.camera, p, size, size, 1u, false), 1);
+    };
+    Image expected = reference(scene_with(false));
+    Image untextured = reference(quad_scene(false)); // to show the texture matters
+    std::size_t checked = 0, failed = 0;
+    double contrast = 0.0;
+    for (std::uint32_t y = 1; y < size; y += 2)
+        for (std::uint32_t x = 1; x < size; x += 2) {
+            glm::vec2 p = 1.2f * glm::vec2(2.0f * (float(x) + 0.5f) / float(size) - 1.0f, 1.0f - 2.0f * (float(y) + 0.5f) / float(size));
+            if (std::abs(p.x) > 0.95f || std::abs(p.y) > 0.95f)
+                continue;
+            glm::vec3 got = gpu_image.at(x, y), want = expected.at(x, y);
+            ++checked;
+            bool bad = false;
+            for (int k = 0; k < 3; ++k)
+                bad = bad || !(std::abs(got[k] - want[k]) <= 2e-3f * want[k] + 2e-4f);
+            failed += bad;
+            if (bad && failed <= 5)
+                ADD_FAILURE() << "pixel " << x << "," << y << ": GPU " << got.r << " " << got.g << " " << got.b << ", expected "
+                              << want.r << " " << want.g << " " << want.b;
+            contrast = std::max(contrast, double(glm::length(want - untextured.at(x, y))));
+        }
+    EXPECT_GT(checked, 350u);
+    EXPECT_EQ(failed, 0u);
+    EXPECT_GT(contrast, 0.05) << "the texture hardly changes the image: the test would prove little";
+    EXPECT_EQ(context.validation_messages(), 0u);
+}
+
+// KHR_materials_transmission's transmissionTexture (R multiplies transmissionFactor) with a constant texel,
+// through whitted: a thin-walled transmissive quad in front of a green wall must render as the CPU whitted
+// reference of the untextured quad whose factor is the product.
+TEST(TexturesGpu, TransmissionTextureScalesTheFactor)
+{
+    VulkanContext context{ContextOptions{true, std::nullopt}};
+    const std::uint32_t size = 48;
+    const float factor = 0.9f;
+    const std::uint8_t red = 100;
+    auto scene_with = [&](bool textured, float transmission) {
+        Scene scene = quad_scene(false);
+        Material& m = scene.materials[0];
+        m.transmission = transmission;
+        if (textured) {
+            Texture t;
+            t.width = t.height = 2;
+            for (int i = 0; i < 4; ++i)
+                for (std::uint8_t c : {red, std::uint8_t(7), std::uint8_t(230), std::uint8_t(255)})
+                    t.rgba.push_back(c);
+            scene.textures.push_back(t);
+            m.transmission_texture.texture = 0;
+        }
+        // A green wall behind, lit by a point light between it and the quad (which does not shadow it).
+        Mesh wall;
+        wall.positions = {{-3, -3, -1}, {3, -3, -1}, {3, 3, -1}, {-3, 3, -1}};
+        wall.normals.assign(4, glm::vec3(0, 0, 1));
+        wall.triangles = {{0, 1, 2}, {0, 2, 3}};
+        wall.triangle_materials = {1, 1};
+        scene.meshes.push_back(wall);
+        scene.instances.push_back({1, glm::mat4(1.0f)});
+        Material green;
+        green.metallic = 0.0f;
+        green.specular = 0.0f;
+        green.base_color = glm::vec3(0.1f, 0.8f, 0.2f);
+        scene.materials.push_back(green);
+        Light point;
+        point.position = glm::vec3(0, 0, -0.5f);
+        point.intensity = 0.3f;
+        scene.lights.push_back(point);
+        return scene;
+    };
+    auto whitted = [&](const Scene& scene, bool gpu) {
+        PackedScene p = pack_scene(scene);
+        gpu::FrameParams frame = make_frame_params(*scene.camera, p, size, size, 1u, false);
+        if (!gpu)
+            return render_whitted_reference(p, frame, 1);
+        Renderer renderer(context, p, "whitted", frame);
+        renderer.add_samples(1);
+        return renderer.mean();
+    };
+    Image gpu_image = whitted(scene_with(true, factor), true);
+    Image expected = whitted(scene_with(false, factor * float(red) / 255.0f), false);
+    Image untextured = whitted(scene_with(false, factor), false); // to show the texture matters
+    std::size_t checked = 0, failed = 0;
+    double contrast = 0.0;
+    for (std::uint32_t y = 1; y < size; y += 2)
+        for (std::uint32_t x = 1; x < size; x += 2) {
+            glm::vec2 p = 1.2f * glm::vec2(2.0f * (float(x) + 0.5f) / float(size) - 1.0f, 1.0f - 2.0f * (float(y) + 0.5f) / float(size));
+            if (std::abs(p.x) > 0.95f || std::abs(p.y) > 0.95f)
+                continue;
+            glm::vec3 got = gpu_image.at(x, y), want = expected.at(x, y);
+            ++checked;
+            bool bad = false;
+            for (int k = 0; k < 3; ++k)
+                bad = bad || !(std::abs(got[k] - want[k]) <= 2e-3f * want[k] + 5e-4f);
+            failed += bad;
+            if (bad && failed <= 5)
+                ADD_FAILURE() << "pixel " << x << "," << y << ": GPU " << got.r << " " << got.g << " " << got.b << ", expected "
+                              << want.r << " " << want.g << " " << want.b;
+            contrast = std::max(contrast, double(glm::length(want - untextured.at(x, y))));
+        }
+    EXPECT_GT(checked, 350u);
+    EXPECT_EQ(failed, 0u);
+    EXPECT_GT(contrast, 0.05) << "the texture hardly changes the image: the test would prove little";
+    EXPECT_EQ(context.validation_messages(), 0u);
+}
+
+TEST(TexturesGpu, MirrorAndClampWrapBilinear)
+{
+    Sampling sampling;
+    sampling.wrap_s = Texture::Wrap::mirror;
+    sampling.wrap_t = Texture::Wrap::clamp;
+    sampling.transform = texture_transform(glm::vec2(-0.6f, -0.5f), 0.0f, glm::vec2(1.0f, 1.5f));
+    expect_lookups(sampling);
 }
 
 } // namespace

@@ -1,5 +1,6 @@
 #include "support/test_support.h"
 
+#include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -73,7 +74,7 @@ static std::string slurp(const std::filesystem::path& p)
     return ss.str();
 }
 
-CommandResult run_raystack(const std::vector<std::string>& args)
+CommandResult run_raystack(const std::vector<std::string>& args, std::chrono::seconds limit)
 {
     std::filesystem::path dir = process_dir() / "commands";
     std::filesystem::create_directories(dir);
@@ -99,7 +100,20 @@ CommandResult run_raystack(const std::vector<std::string>& args)
         _exit(127);
     }
     int status = 0;
-    waitpid(pid, &status, 0);
+    if (limit.count() > 0) {
+        const auto deadline = std::chrono::steady_clock::now() + limit;
+        while (waitpid(pid, &status, WNOHANG) == 0) {
+            if (std::chrono::steady_clock::now() >= deadline) {
+                kill(pid, SIGKILL);
+                waitpid(pid, &status, 0);
+                result.timed_out = true;
+                break;
+            }
+            usleep(20000);
+        }
+    } else {
+        waitpid(pid, &status, 0);
+    }
     result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     result.out = slurp(out);
     result.err = slurp(err);

@@ -1,6 +1,7 @@
 // Helpers shared by the test binaries: where the data lives, scratch folders, running the raystack binary.
 #pragma once
 
+#include <chrono>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -23,8 +24,10 @@ struct CommandResult {
     int exit_code = -1;
     std::string out;
     std::string err;
+    bool timed_out = false; // killed (SIGKILL, exit_code 137) after the run's time limit
 };
-// Runs the built raystack binary with the given arguments (no shell), capturing stdout and stderr.
-CommandResult run_raystack(const std::vector<std::string>& args);
+// Runs the built raystack binary with the given arguments (no shell), capturing stdout and stderr. With a
+// time limit (> 0), a run still going after it is killed, so that a hang fails the test that met it.
+CommandResult run_raystack(const std::vector<std::string>& args, std::chrono::seconds limit = std::chrono::seconds(0));
 
 } // namespace rs::test

@@ -7,9 +7,10 @@
 //  * reciprocity of bsdf_eval (the generalised form with the eta^2 factor across a refracting interface);
 //  * energy conservation: no configuration reflects and transmits more than it receives, and white
 //    lossless ones (Lambertian, mirror, smooth glass) exactly all of it;
-//  * KHR_materials_clearcoat: the same fit, albedo and energy checks for coated materials (the coat is not
-//    reciprocal by the extension's definition, so it has no reciprocity test), the coat written out from
-//    the extension's formula, and a smooth coat over a white Lambertian base returns exactly everything.
+//  * KHR_materials_clearcoat: the same fit, albedo and energy checks for coated materials, the coat written
+//    out from the extension's formula, a smooth coat over a white Lambertian base returns exactly
+//    everything, and the coat lobe is reciprocal once its view-dependent Fresnel weight (which makes the
+//    extension's coated BSDF non-reciprocal by definition) is divided out.
 #include <cmath>
 #include <random>
 #include <string>
@@ -533,6 +534,30 @@ TEST(BsdfClearcoat, FollowsTheExtensionsFormula)
         for (int k = 0; k < 3; ++k)
             ASSERT_NEAR(got[k], expected[k], 1e-5f * (1.0f + expected[k])) << "pair " << i << ", channel " << k;
     }
+}
+
+TEST(BsdfClearcoat, CoatLobeIsReciprocalApartFromItsViewFresnel)
+{
+    // Over a black base (no diffuse, no specular layer) the coated BSDF is the coat alone,
+    // f = c F(n.wo) D G2 / (4 |n.wo| |n.wi|): dividing out the view-dependent Fresnel factor (the one
+    // thing that breaks reciprocity in the extension's model) leaves a symmetric function of the pair.
+    Bsdf b = make(coated({"black base", vec3(0.0f), 0.0f, 0.5f, 0.0f}, 0.9f, 0.4f));
+    ASSERT_FALSE(gpu::bsdf_is_black(b));
+    auto fresnel = [](float cos_theta) { return 0.04f + 0.96f * std::pow(1.0f - cos_theta, 5.0f); };
+    Uniform u(17);
+    int checked = 0;
+    for (int i = 0; i < 300; ++i) {
+        vec3 wo = gpu::sample_cosine_hemisphere(glm::vec2(u(), u()));
+        vec3 wi = gpu::sample_cosine_hemisphere(glm::vec2(u(), u()));
+        if (wo.z < 0.05f || wi.z < 0.05f)
+            continue;
+        float forward = gpu::bsdf_eval(b, wo, wi).x / (fresnel(wo.z) * wi.z);
+        float backward = gpu::bsdf_eval(b, wi, wo).x / (fresnel(wi.z) * wo.z);
+        ASSERT_GT(forward, 0.0f) << "pair " << i;
+        ASSERT_NEAR(forward, backward, 1e-4f * (forward + backward)) << "pair " << i;
+        ++checked;
+    }
+    EXPECT_GT(checked, 200);
 }
 
 TEST(BsdfClearcoat, ConservesEnergy)

@@ -17,6 +17,7 @@
 #include <glm/gtc/matrix_access.hpp>
 #include <nlohmann/json.hpp>
 
+#include "packed/packed_scene.h"
 #include "scene/gltf_loader.h"
 #include "scene/material.h"
 #include "scene/scene_defaults.h"
@@ -462,6 +463,33 @@ TEST(GltfLoader, MeshUsedByManyNodesIsLoadedOnce)
     for (const Instance& i : l.scene.instances)
         EXPECT_EQ(i.mesh, 0u);
     expect_near(glm::vec3(l.scene.instances[1].object_to_world[3]), {3, 0, 0});
+}
+
+// ... and is packed once, as a bottom-level BVH the three nodes place (docs/instancing.md).
+TEST(GltfLoader, MeshUsedByManyNodesIsPackedAsInstances)
+{
+    Gltf g;
+    int m = g.mesh(json::array({quad_primitive(g)}));
+    int a = g.node({{"mesh", m}});
+    int b = g.node({{"mesh", m}, {"translation", {3, 0, 0}}});
+    int c = g.node({{"mesh", m}, {"translation", {0, 3, 0}}, {"scale", {2, 2, 2}}});
+    g.scene({a, b, c});
+    Loaded l = load(g.write(test::scratch_dir() / "packed_instances.gltf"));
+    const PackedScene packed = pack_scene(l.scene);
+    EXPECT_EQ(packed.instancing.instanced_meshes, 1u);
+    EXPECT_EQ(packed.instancing.instances, 3u); // no world BLAS: nothing else is in the scene
+    EXPECT_EQ(packed.instancing.blas_triangles, 2u);
+    EXPECT_EQ(packed.instancing.instanced_triangles, 6u);
+    EXPECT_EQ(packed.triangles.size(), 2u); // one copy, in object space
+    ASSERT_EQ(packed.instances.size(), 4u);  // instance 0 is the (empty) world BLAS
+    const glm::vec3 translations[] = {{0, 0, 0}, {3, 0, 0}, {0, 3, 0}};
+    for (std::size_t i = 1; i < 4; ++i) {
+        EXPECT_EQ(packed.instances[i].blas.w, 0u) << "placement " << i;
+        for (int row = 0; row < 3; ++row)
+            EXPECT_FLOAT_EQ(packed.instances[i].object_to_world[row].w, translations[i - 1][row]) << "placement " << i;
+    }
+    EXPECT_FLOAT_EQ(packed.instances[3].object_to_world[0].x, 2.0f);
+    EXPECT_FLOAT_EQ(packed.instances[3].world_to_object[0].x, 0.5f);
 }
 
 TEST(GltfLoader, PrimitivesOfAMeshShareOneMeshWithTriangleMaterials)

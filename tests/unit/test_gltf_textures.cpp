@@ -240,6 +240,33 @@ TEST(GltfTextures, PackingStoresATextureOnceAndFlagsSamplers)
     EXPECT_EQ(packed.texels[5], 0x04030201u);
 }
 
+// KHR_materials_transmission's transmissionTexture: linear data (its R multiplies transmissionFactor), with
+// its texCoord, packed into the material record's clearcoat_textures.w.
+TEST(GltfTextures, TransmissionTextureIsLinearAndPacked)
+{
+    json material = {{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}},
+                     {"extensions",
+                      {{"KHR_materials_transmission", {{"transmissionFactor", 0.5}, {"transmissionTexture", {{"index", 0}, {"texCoord", 1}}}}}}}};
+    json j = quad_document(material, json::array({data_uri_image(png(2, 2, image_2x2))}), json::array({{{"source", 0}}}), nullptr);
+    j["extensionsUsed"] = {"KHR_materials_transmission"};
+    Loaded l = load(j, "tex_transmission.gltf");
+    EXPECT_EQ(l.warnings, "");
+    const Material& m = l.scene.materials[0];
+    EXPECT_FLOAT_EQ(m.transmission, 0.5f);
+    ASSERT_TRUE(m.transmission_texture.present());
+    EXPECT_EQ(m.transmission_texture.texcoord, 1u);
+    ASSERT_NE(m.transmission_texture.texture, m.base_color_texture.texture); // data, not the sRGB colour copy
+    const Texture& data = l.scene.textures[std::size_t(m.transmission_texture.texture)];
+    for (std::size_t i = 0; i < 16; ++i)
+        EXPECT_EQ(data.rgba[i], image_2x2[i]) << i;
+    std::vector<gpu::Material> materials(1);
+    PackedTextures packed = pack_textures(l.scene, materials);
+    ASSERT_EQ(packed.records.size(), 2u);
+    EXPECT_EQ(materials[0].textures.x, 0u);
+    EXPECT_EQ(materials[0].clearcoat_textures.w, 1u);
+    EXPECT_NE(packed.records[1].image.w & gpu::RS_TEXTURE_TEXCOORD_1, 0u);
+}
+
 TEST(GltfTextures, ExternalImageFileIsRead)
 {
     fs::path dir = test::scratch_dir();

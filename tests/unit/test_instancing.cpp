@@ -64,6 +64,27 @@ TEST(InstancingPack, RepeatedMeshIsStoredOnceAndEmittersStayFlattened)
     EXPECT_EQ(make_frame_params(*scene.camera, flat, 8, 8, 0, false).options.w, 0u);
 }
 
+// The emitter table does not depend on the BVH: the instanced packing's world BLAS holds fewer primitives,
+// so its leaf order differs, yet the same random number must pick the same emitter as in the flattened
+// packing, or the path tracer's images differ sample by sample (tests/gpu/test_instancing_gpu.cpp).
+TEST(InstancingPack, EmitterTableIsTheSameAsFlattened)
+{
+    const Scene scene = test::instanced_scene();
+    const PackedScene instanced = pack_scene(scene);
+    const PackedScene flat = pack_scene(scene, {}, Instancing::never);
+    ASSERT_EQ(instanced.emitters.size(), flat.emitters.size());
+    ASSERT_GT(flat.emitters.size(), 1u);
+    for (std::size_t k = 0; k < flat.emitters.size(); ++k) {
+        const gpu::Triangle& a = instanced.triangles[instanced.emitters[k].primitive];
+        const gpu::Triangle& b = flat.triangles[flat.emitters[k].primitive];
+        EXPECT_EQ(a.v0, b.v0) << "emitter " << k;
+        EXPECT_EQ(a.v1, b.v1) << "emitter " << k;
+        EXPECT_EQ(a.v2, b.v2) << "emitter " << k;
+        EXPECT_EQ(instanced.emitters[k].cdf, flat.emitters[k].cdf) << "emitter " << k;
+        EXPECT_EQ(instanced.emitters[k].pmf, flat.emitters[k].pmf) << "emitter " << k;
+    }
+}
+
 TEST(InstancingPack, SceneWithoutRepeatedMeshesPacksExactlyAsFlattened)
 {
     const Scene scene = test::showcase_scene();
