@@ -5,7 +5,7 @@
 # BUILD_DIR holds the raystack binary (default build/release, as `tools/run build` leaves it). Each file
 # keeps its own framing (the default camera, scene_defaults.h) and light: the scenes without lights get
 # the headlight, except ClearCoatTest, whose emissive labels would be its only light (so no headlight is
-# added): it is lit by scenes/sky.hdr, which its coats reflect. About 10 minutes on 2 lavapipe cores.
+# added): it is lit by scenes/sky.hdr, which its coats reflect. About 16 minutes on 2 busy lavapipe cores.
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)

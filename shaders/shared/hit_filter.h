@@ -1,6 +1,6 @@
 // Whether a ray-primitive intersection is a hit: glTF's alpha modes (3.9.4) and back-face culling of
 // single-sided materials (3.9.6). Shared by the shaders' traversal (lib/hit_filter.glsl) and the CPU
-// traversal's filter (host/reference/hit_filter.cpp), so that both decide alike (docs/textures.md).
+// traversal's filter (host/packed/hit_filter.cpp), so that both decide alike (docs/textures.md).
 //
 //   OPAQUE: alpha is ignored.
 //   MASK:   the surface exists where alpha >= alphaCutoff, and nowhere else, for every ray.

@@ -85,6 +85,21 @@ glm::vec2 on_plane(std::uint32_t x, std::uint32_t y, std::uint32_t size)
     return 1.2f * glm::vec2(2.0f * (float(x) + 0.5f) / float(size) - 1.0f, 1.0f - 2.0f * (float(y) + 0.5f) / float(size));
 }
 
+// A background quad (material 0, at z = background_z) and a MASK material 1: alpha factor 0.9, the mask as
+// its base colour texture. The tests add the masked geometry.
+Scene masked_scene(glm::vec3 background, glm::vec3 front, float background_z)
+{
+    Scene scene;
+    scene.materials = {flat(background), flat(front)};
+    Material& masked = scene.materials[1];
+    masked.alpha = 0.9f;
+    masked.alpha_mode = Material::AlphaMode::mask;
+    scene.textures.push_back(mask_texture());
+    masked.base_color_texture.texture = 0;
+    test::add_mesh(scene, test::quad_mesh({-3, -3, background_z}, {6, 0, 0}, {0, 6, 0}, 0));
+    return scene;
+}
+
 struct Rendered {
     Image gpu;
     Image cpu;
@@ -121,16 +136,10 @@ std::size_t differing_pixels(const Image& a, const Image& b)
 TEST(AlphaModesGpu, MaskedQuadShowsTheBackgroundWhereTheMaskIsBelowTheCutoff)
 {
     VulkanContext context{ContextOptions{true, std::nullopt}};
-    Scene scene;
-    scene.materials = {flat({0.1f, 0.2f, 0.9f}), flat({0.9f, 0.3f, 0.1f})};
+    Scene scene = masked_scene({0.1f, 0.2f, 0.9f}, {0.9f, 0.3f, 0.1f}, -0.5f);
     Material& masked = scene.materials[1];
-    masked.alpha = 0.9f;
-    masked.alpha_mode = Material::AlphaMode::mask;
-    scene.textures.push_back(mask_texture());
-    masked.base_color_texture.texture = 0;
     masked.base_color_texture.texcoord = 1;
     masked.base_color_texture.transform = texture_transform(glm::vec2(0.25f, 0.0f), 0.0f, glm::vec2(2.0f, 2.0f));
-    test::add_mesh(scene, test::quad_mesh({-3, -3, -0.5f}, {6, 0, 0}, {0, 6, 0}, 0));
     Mesh quad = test::quad_mesh({-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, 1);
     for (glm::vec3 p : quad.positions) {
         quad.texcoords0.push_back(glm::vec2(0.0f)); // a shader reading the wrong set sees one texel everywhere
@@ -171,14 +180,7 @@ TEST(AlphaModesGpu, MaskedQuadShowsTheBackgroundWhereTheMaskIsBelowTheCutoff)
 TEST(AlphaModesGpu, ShadowRaysPassWhereTheMaskIsBelowTheCutoff)
 {
     VulkanContext context{ContextOptions{true, std::nullopt}};
-    Scene scene;
-    scene.materials = {flat({0.8f, 0.8f, 0.8f}), flat({0.5f, 0.5f, 0.5f})};
-    Material& masked = scene.materials[1];
-    masked.alpha = 0.9f;
-    masked.alpha_mode = Material::AlphaMode::mask;
-    scene.textures.push_back(mask_texture());
-    masked.base_color_texture.texture = 0;
-    test::add_mesh(scene, test::quad_mesh({-3, -3, 0}, {6, 0, 0}, {0, 6, 0}, 0));
+    Scene scene = masked_scene({0.8f, 0.8f, 0.8f}, {0.5f, 0.5f, 0.5f}, 0.0f);
     // The occluder at z = 1, x in [1, 3], out of the camera's view (half width 0.8 at z = 1), facing the
     // background; u = (x - 1) / 2, v = (1.5 - y) / 3.
     Mesh occluder = test::quad_mesh({1, -1.5f, 1}, {0, 3, 0}, {2, 0, 0}, 1);

@@ -18,6 +18,7 @@
 #include "reference/reference_camera.h"
 #include "render/renderer.h"
 #include "shared/bsdf.h"
+#include "support/path_render_test.h"
 #include "support/test_scenes.h"
 
 namespace rs {
@@ -25,19 +26,7 @@ namespace {
 
 constexpr double pi = 3.14159265358979323846;
 
-class ClearcoatGpu : public ::testing::Test {
-protected:
-    VulkanContext context{ContextOptions{true, std::nullopt}};
-    void TearDown() override { EXPECT_EQ(context.validation_messages(), 0u) << "Vulkan validation messages"; }
-
-    Image render(const PackedScene& packed, const gpu::FrameParams& frame, std::uint32_t spp)
-    {
-        Renderer renderer(context, packed, "path", frame);
-        renderer.add_samples(spp);
-        EXPECT_EQ(renderer.counts().nonfinite_samples, 0u);
-        return renderer.mean();
-    }
-};
+class ClearcoatGpu : public test::PathRenderTest {};
 
 constexpr float floor_half = 20.0f; // the floor: y = 0, x and z in [-20, 20], facing +y
 

@@ -16,6 +16,7 @@
 #include "packed/packed_scene.h"
 #include "render/renderer.h"
 #include "shared/environment_map.h"
+#include "support/path_render_test.h"
 #include "support/test_scenes.h"
 
 namespace rs {
@@ -23,19 +24,7 @@ namespace {
 
 constexpr double pi = 3.14159265358979323846;
 
-class PathEnvironmentGpu : public ::testing::Test {
-protected:
-    VulkanContext context{ContextOptions{true, std::nullopt}};
-    void TearDown() override { EXPECT_EQ(context.validation_messages(), 0u) << "Vulkan validation messages"; }
-
-    Image render(const PackedScene& packed, const gpu::FrameParams& frame, std::uint32_t spp)
-    {
-        Renderer renderer(context, packed, "path", frame);
-        renderer.add_samples(spp);
-        EXPECT_EQ(renderer.counts().nonfinite_samples, 0u);
-        return renderer.mean();
-    }
-};
+class PathEnvironmentGpu : public test::PathRenderTest {};
 
 // A scene whose only geometry is a speck far behind the camera (the BVH needs a primitive).
 Scene empty_scene()

@@ -12,6 +12,7 @@
 #include "packed/packed_scene.h"
 #include "render/renderer.h"
 #include "support/test_scenes.h"
+#include "support/texture_lookup.h"
 
 namespace rs {
 namespace {
@@ -39,23 +40,6 @@ glm::vec3 checker_mean()
     for (std::size_t i = 0; i < t.rgba.size(); i += 4)
         sum += glm::dvec3(t.rgba[i], t.rgba[i + 1], t.rgba[i + 2]);
     return glm::vec3(sum / double(checker_size * checker_size) / 255.0);
-}
-
-// Bilinear at level 0 with repeat wrapping (texel centres at (i + 1/2) / size).
-glm::vec3 bilinear(const Texture& t, glm::vec2 st)
-{
-    auto texel = [&](long x, long y) {
-        long n = long(checker_size);
-        x = ((x % n) + n) % n;
-        y = ((y % n) + n) % n;
-        const std::uint8_t* p = &t.rgba[4 * std::size_t(y * n + x)];
-        return glm::dvec3(p[0], p[1], p[2]) / 255.0;
-    };
-    double x = double(st.x) * checker_size - 0.5, y = double(st.y) * checker_size - 0.5;
-    double x0 = std::floor(x), y0 = std::floor(y), fx = x - x0, fy = y - y0;
-    long i = long(x0), j = long(y0);
-    return glm::vec3((texel(i, j) * (1 - fx) + texel(i + 1, j) * fx) * (1 - fy) +
-                     (texel(i, j + 1) * (1 - fx) + texel(i + 1, j + 1) * fx) * fy);
 }
 
 Material matte()
@@ -98,6 +82,25 @@ Image render(VulkanContext& context, const Scene& scene, std::uint32_t size)
     return renderer.mean();
 }
 
+// The quad rendered textured and untextured (white), the two images every expected pixel comes from.
+struct Renders {
+    Image textured;
+    Image white;
+};
+
+Renders render_both(VulkanContext& context, glm::vec3 corner, glm::vec3 u, glm::vec3 v, glm::vec2 (*uv)(glm::vec3),
+                    glm::vec3 light, const Camera& camera, std::uint32_t size)
+{
+    return {render(context, textured_quad(true, corner, u, v, uv, light, camera), size),
+            render(context, textured_quad(false, corner, u, v, uv, light, camera), size)};
+}
+
+// Where the centre ray of pixel (x, y) of a size x size image from front_camera() meets z = 0.
+glm::vec2 on_plane(std::uint32_t x, std::uint32_t y, std::uint32_t size)
+{
+    return 1.2f * glm::vec2(2.0f * (x + 0.5f) / size - 1.0f, 1.0f - 2.0f * (y + 0.5f) / size);
+}
+
 Camera front_camera()
 {
     Camera c;
@@ -120,13 +123,12 @@ TEST(TextureMipsGpu, DistantCheckerAveragesToItsMean)
     // 16 repeats over the quad: 1024 texels across about 27 pixels, about 38 texels a pixel.
     auto uv = [](glm::vec3 p) { return glm::vec2(p.x + 1.0f, 1.0f - p.y) * 8.0f; };
     const std::uint32_t size = 32;
-    Image textured = render(context, textured_quad(true, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, uv, {0, 0, -1}, front_camera()), size);
-    Image white = render(context, textured_quad(false, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, uv, {0, 0, -1}, front_camera()), size);
+    auto [textured, white] = render_both(context, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, uv, {0, 0, -1}, front_camera(), size);
     const glm::vec3 mean = checker_mean();
     std::size_t checked = 0, failed = 0;
     for (std::uint32_t y = 0; y < size; ++y)
         for (std::uint32_t x = 0; x < size; ++x) {
-            glm::vec2 p = 1.2f * glm::vec2(2.0f * (x + 0.5f) / size - 1.0f, 1.0f - 2.0f * (y + 0.5f) / size);
+            glm::vec2 p = on_plane(x, y, size);
             if (std::abs(p.x) > 0.93f || std::abs(p.y) > 0.93f)
                 continue;
             glm::vec3 expected = white.at(x, y) * mean;
@@ -149,8 +151,7 @@ TEST(TextureMipsGpu, CheckerFloorAtGrazingAnglesAveragesWhereTheConeCoversTexels
     const glm::vec3 corner(-30, -1, 2), u(0, 0, -62), v(60, 0, 0); // u x v faces +y
     const std::uint32_t size = 48;
     Camera camera = front_camera();
-    Image textured = render(context, textured_quad(true, corner, u, v, uv, {0, -1, 0}, camera), size);
-    Image white = render(context, textured_quad(false, corner, u, v, uv, {0, -1, 0}, camera), size);
+    auto [textured, white] = render_both(context, corner, u, v, uv, {0, -1, 0}, camera, size);
     const glm::vec3 mean = checker_mean();
     const float tan_half = 1.2f / 3.0f;
     const float spread = std::atan(2.0f * tan_half / float(size));
@@ -185,17 +186,16 @@ TEST(TextureMipsGpu, MagnifiedCheckerIsLevelZeroBilinear)
     // 16 texels across about 27 pixels: magnified, level 0.
     auto uv = [](glm::vec3 p) { return glm::vec2(p.x + 1.0f, 1.0f - p.y) * 0.125f; };
     const std::uint32_t size = 32;
-    Image textured = render(context, textured_quad(true, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, uv, {0, 0, -1}, front_camera()), size);
-    Image white = render(context, textured_quad(false, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, uv, {0, 0, -1}, front_camera()), size);
+    auto [textured, white] = render_both(context, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, uv, {0, 0, -1}, front_camera(), size);
     const Texture t = checker();
     std::size_t checked = 0, failed = 0;
     double away_from_mean = 0.0;
     for (std::uint32_t y = 0; y < size; ++y)
         for (std::uint32_t x = 0; x < size; ++x) {
-            glm::vec2 p = 1.2f * glm::vec2(2.0f * (x + 0.5f) / size - 1.0f, 1.0f - 2.0f * (y + 0.5f) / size);
+            glm::vec2 p = on_plane(x, y, size);
             if (std::abs(p.x) > 0.93f || std::abs(p.y) > 0.93f)
                 continue;
-            glm::vec3 lookup = bilinear(t, glm::vec2(p.x + 1.0f, 1.0f - p.y) * 0.125f);
+            glm::vec3 lookup = test::texture_lookup(t, glm::vec2(p.x + 1.0f, 1.0f - p.y) * 0.125f);
             glm::vec3 expected = white.at(x, y) * lookup;
             bool bad = !close(textured.at(x, y), expected, 2e-3f * white.at(x, y).r);
             ++checked;

@@ -17,6 +17,7 @@
 #include "reference/whitted_reference.h"
 #include "render/renderer.h"
 #include "scene/gltf_textures.h"
+#include "support/texture_lookup.h"
 
 namespace rs {
 namespace {
@@ -82,41 +83,6 @@ Scene quad_scene(bool textured, const Sampling& sampling = {})
     return scene;
 }
 
-// A texel index under a wrap mode, as OpenGL 4.6 (8.14.2, table 8.20) defines them: REPEAT i mod n,
-// CLAMP_TO_EDGE clamp(i, 0, n - 1), MIRRORED_REPEAT (n - 1) - mirror((i mod 2n) - n), mirror(a) = a >= 0 ? a
-// : -(1 + a).
-long wrap_index(long i, Texture::Wrap mode)
-{
-    const long n = long(tex_size);
-    if (mode == Texture::Wrap::clamp)
-        return std::clamp(i, 0L, n - 1);
-    if (mode == Texture::Wrap::mirror) {
-        long a = ((i % (2 * n)) + 2 * n) % (2 * n) - n;
-        return (n - 1) - (a >= 0 ? a : -(1 + a));
-    }
-    return ((i % n) + n) % n;
-}
-
-// Bilinear filtering, texel centres at (i + 1/2) / size (OpenGL's GL_LINEAR), or the texel containing st
-// for NEAREST.
-glm::vec3 lookup(const Texture& t, glm::vec2 st)
-{
-    auto texel = [&](long x, long y) {
-        x = wrap_index(x, t.wrap_s);
-        y = wrap_index(y, t.wrap_t);
-        const std::uint8_t* p = &t.rgba[4 * std::size_t(y * long(tex_size) + x)];
-        return glm::dvec3(p[0], p[1], p[2]) / 255.0;
-    };
-    if (t.nearest)
-        return glm::vec3(texel(long(std::floor(double(st.x) * tex_size)), long(std::floor(double(st.y) * tex_size))));
-    double x = double(st.x) * tex_size - 0.5, y = double(st.y) * tex_size - 0.5;
-    double x0 = std::floor(x), y0 = std::floor(y), fx = x - x0, fy = y - y0;
-    long i = long(x0), j = long(y0);
-    glm::dvec3 top = texel(i, j) * (1 - fx) + texel(i + 1, j) * fx;
-    glm::dvec3 bottom = texel(i, j + 1) * (1 - fx) + texel(i + 1, j + 1) * fx;
-    return glm::vec3(top * (1 - fy) + bottom * fy);
-}
-
 // Renders the textured quad with raycast and checks every third pixel against the CPU lookup.
 void expect_lookups(const Sampling& sampling)
 {
@@ -154,7 +120,7 @@ void expect_lookups(const Sampling& sampling)
                     continue;
             }
             // raycast's radiance is Le + (ka + kd n.l) E: linear in kd = base colour, plus the emission.
-            glm::vec3 factor_times_texel = glm::vec3(0.8f, 1.0f, 0.5f) * lookup(t, glm::vec2(st));
+            glm::vec3 factor_times_texel = glm::vec3(0.8f, 1.0f, 0.5f) * test::texture_lookup(t, glm::vec2(st));
             glm::vec3 expected = sampling.emissive ? white_image.at(x, y) + factor_times_texel : white_image.at(x, y) * factor_times_texel;
             glm::vec3 got = gpu_image.at(x, y);
             ++checked;

@@ -18,6 +18,7 @@
 #include "packed/packed_scene.h"
 #include "reference/reference_camera.h"
 #include "render/renderer.h"
+#include "support/path_render_test.h"
 #include "support/test_scenes.h"
 
 namespace rs {
@@ -25,19 +26,7 @@ namespace {
 
 constexpr double pi = 3.14159265358979323846;
 
-class VolumeGpu : public ::testing::Test {
-protected:
-    VulkanContext context{ContextOptions{true, std::nullopt}};
-    void TearDown() override { EXPECT_EQ(context.validation_messages(), 0u) << "Vulkan validation messages"; }
-
-    Image render(const PackedScene& packed, const gpu::FrameParams& frame, std::uint32_t spp)
-    {
-        Renderer renderer(context, packed, "path", frame);
-        renderer.add_samples(spp);
-        EXPECT_EQ(renderer.counts().nonfinite_samples, 0u);
-        return renderer.mean();
-    }
-};
+class VolumeGpu : public test::PathRenderTest {};
 
 const glm::vec3 attenuation_color(0.8f, 0.5f, 0.2f);
 constexpr float attenuation_distance = 2.0f;
