@@ -7,6 +7,7 @@
 #include "image/image_io.h"
 #include "image/tonemap.h"
 #include "support/cli_expectations.h"
+#include "support/gltf_geometry.h"
 #include "support/test_support.h"
 
 namespace rs {
@@ -135,12 +136,7 @@ TEST(Cli, IndexOutOfRange)
   "asset": {"version": "2.0"},
   "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
   "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
-  "buffers": [{"byteLength": 44, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAcAAAA="}],
-  "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6}],
-  "accessors": [
-    {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]},
-    {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]
-})";
+)" + test::gltf_geometry(test::unit_triangle, {0, 1, 7}) + "\n}";
     auto r = run_raystack({"render", (dir / "bad.gltf").string(), "-o", (dir / "out.png").string()});
     expect_clean_failure(r, 1, "bad.gltf", dir / "out.png");
     EXPECT_NE(r.err.find("out of range"), std::string::npos) << r.err;

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "support/cli_expectations.h"
+#include "support/gltf_geometry.h"
 #include "support/test_support.h"
 
 namespace rs {
@@ -22,13 +23,7 @@ std::string triangle_gltf(const std::string& materials, const std::string& exten
   "asset": {"version": "2.0"},)" + extension_lists + R"(
   "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
   "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]}],
-  "materials": )" + materials + R"(,
-  "buffers": [{"byteLength": 44, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIAAAA="}],
-  "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6}],
-  "accessors": [
-    {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]},
-    {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]
-})";
+  "materials": )" + materials + ",\n" + test::gltf_geometry(test::unit_triangle, {0, 1, 2}) + "\n}";
 }
 
 std::size_t occurrences(const std::string& s, const std::string& what)

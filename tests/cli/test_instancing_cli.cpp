@@ -9,6 +9,7 @@
 
 #include "shared/layout.h"
 #include "shared/texture_layout.h"
+#include "support/gltf_geometry.h"
 #include "support/test_support.h"
 
 namespace rs {
@@ -19,26 +20,24 @@ namespace fs = std::filesystem;
 // One triangle facing +z as mesh 0, placed by three nodes, and the same triangle as mesh 1 (another glTF
 // mesh, so another scene mesh) placed once, far behind: 1 instanced mesh, 3 placements and a world BLAS
 // of one triangle.
-const char* const instanced_gltf = R"({
+std::string instanced_gltf()
+{
+    return R"({
   "asset": {"version": "2.0"},
   "scenes": [{"nodes": [0, 1, 2, 3]}],
   "nodes": [{"mesh": 0}, {"mesh": 0, "translation": [1.5, 0, 0]}, {"mesh": 0, "translation": [0, 1.5, 0], "scale": [-1, 1, 1]},
             {"mesh": 1, "translation": [0, 0, -2], "scale": [4, 4, 1]}],
   "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]},
              {"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
-  "buffers": [{"byteLength": 44, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIAAAA="}],
-  "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6}],
-  "accessors": [
-    {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]},
-    {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]
-})";
+)" + test::gltf_geometry(test::unit_triangle, {0, 1, 2}) + "\n}";
+}
 
 std::uint64_t number(const std::smatch& m, int i) { return std::stoull(m[i].str()); }
 
 TEST(InstancingCli, StatsReportInstancesAndDeviceMemoryConsistently)
 {
     fs::path dir = test::scratch_dir();
-    std::ofstream(dir / "instanced.gltf") << instanced_gltf;
+    std::ofstream(dir / "instanced.gltf") << instanced_gltf();
     auto r = test::run_raystack({"render", (dir / "instanced.gltf").string(), "-o", (dir / "out.png").string(), "--width",
                                  "16", "--height", "16", "--integrator", "raycast", "--stats", "--validate"});
     ASSERT_EQ(r.exit_code, 0) << r.err;

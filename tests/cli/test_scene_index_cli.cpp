@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "support/cli_expectations.h"
+#include "support/gltf_geometry.h"
 #include "support/test_support.h"
 
 namespace rs {
@@ -25,13 +26,7 @@ fs::path two_scene_file()
   "nodes": [{"mesh": 0}, {"mesh": 1}],
   "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]},
              {"primitives": [{"attributes": {"POSITION": 0}, "indices": 2}]}],
-  "buffers": [{"byteLength": 60, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAACAPwAAgD8AAAAAAAAAAAAAgD8AAAAAAAABAAIAAAACAAMA"}],
-  "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 12}],
-  "accessors": [
-    {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]},
-    {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"},
-    {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}]
-})";
+)" + test::gltf_geometry({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {0, 1, 2, 0, 2, 3}, {3, 6}) + "\n}";
     return file;
 }
 

@@ -46,6 +46,16 @@ protected:
         EXPECT_LE(c.mean_abs_difference, 1e-3) << integrator;
         EXPECT_GT(c.max_value, 0.05) << "the flattened image is black: the test would prove nothing";
     }
+
+    // The GPU raycast image against the CPU reference traversing the same two levels.
+    static void expect_matches_cpu_reference(const Image& gpu_image, const PackedScene& packed, const gpu::FrameParams& frame)
+    {
+        const Image cpu_image = render_raycast_reference(packed, frame, 1);
+        const test::PixelComparison c = test::compare_pixels(gpu_image, cpu_image, 1e-3, 1e-4);
+        EXPECT_LE(c.outlier_fraction, 0.01);
+        EXPECT_LE(c.mean_abs_difference, 1e-3);
+        EXPECT_GT(c.max_value, 0.05);
+    }
 };
 
 TEST_F(InstancingGpu, RaycastInstancedMatchesFlattened) { expect_instanced_matches_flattened("raycast", 1, 0.01); }
@@ -63,12 +73,7 @@ TEST_F(InstancingGpu, RaycastInstancedMatchesCpuReference)
     gpu::FrameParams frame = make_frame_params(*scene.camera, packed, 64, 48, 3u, false);
     Renderer renderer(context, packed, "raycast", frame);
     renderer.add_samples(1);
-    const Image gpu_image = renderer.mean();
-    const Image cpu_image = render_raycast_reference(packed, frame, 1);
-    const test::PixelComparison c = test::compare_pixels(gpu_image, cpu_image, 1e-3, 1e-4);
-    EXPECT_LE(c.outlier_fraction, 0.01);
-    EXPECT_LE(c.mean_abs_difference, 1e-3);
-    EXPECT_GT(c.max_value, 0.05);
+    expect_matches_cpu_reference(renderer.mean(), packed, frame);
 }
 
 // Issue 6: a thousand placements of a 100k-triangle mesh render on lavapipe in about the memory of one copy.
@@ -130,12 +135,7 @@ TEST_F(InstancingGpu, ThousandInstancesOfA100kTriangleMeshRenderInTheMemoryOfOne
     EXPECT_LE(double(device_bytes), 1.25 * double(ideal)) << device_bytes << " bytes on the device";
     EXPECT_LT(device_bytes, placements * copy_bytes / 100) << "the flattened scene would take " << placements * copy_bytes;
 
-    const Image gpu_image = renderer.mean();
-    const Image cpu_image = render_raycast_reference(packed, frame, 1);
-    const test::PixelComparison c = test::compare_pixels(gpu_image, cpu_image, 1e-3, 1e-4);
-    EXPECT_LE(c.outlier_fraction, 0.01);
-    EXPECT_LE(c.mean_abs_difference, 1e-3);
-    EXPECT_GT(c.max_value, 0.05);
+    expect_matches_cpu_reference(renderer.mean(), packed, frame);
     EXPECT_EQ(renderer.counts().truncated_invocations, 0u);
 }
 

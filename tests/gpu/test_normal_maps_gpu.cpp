@@ -9,6 +9,7 @@
 // tangents of either handedness, generated ones (mesh_tangents.h), the per-triangle fallback, mirrored UVs,
 // a mirroring placement, and a mesh placed twice (instanced: its tangents go to world space in the shader).
 #include <cmath>
+#include <sstream>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
@@ -18,6 +19,7 @@
 #include "reference/raycast_reference.h"
 #include "render/renderer.h"
 #include "scene/mesh_tangents.h"
+#include "support/quad_render_check.h"
 
 namespace rs {
 namespace {
@@ -86,15 +88,7 @@ Scene quad_scene(const Case& c, bool normal_mapped, glm::vec3 normal)
     if (c.placed_twice)
         scene.instances.push_back({0, glm::translate(glm::mat4(1.0f), glm::vec3(100, 0, 0))});
     scene.materials.push_back(m);
-    Light light;
-    light.kind = Light::Kind::directional;
-    light.direction = glm::normalize(glm::vec3(0.6f, 0.45f, -1.0f));
-    light.intensity = 1.0f;
-    scene.lights.push_back(light);
-    Camera camera;
-    camera.camera_to_world[3] = glm::vec4(0, 0, 3, 1);
-    camera.yfov = 2.0f * std::atan(1.2f / 3.0f);
-    scene.camera = camera;
+    test::add_quad_light_and_camera(scene, glm::normalize(glm::vec3(0.6f, 0.45f, -1.0f)));
     return scene;
 }
 
@@ -130,12 +124,7 @@ std::size_t compare(const Case& c, double& contrast)
     PackedScene packed = pack_scene(mapped);
     EXPECT_EQ(packed.instancing.instances > 0, c.placed_twice) << "the case's BVH is not the one it means to test";
     gpu::FrameParams frame = make_frame_params(*mapped.camera, packed, size, size, 1u, false);
-    Image gpu_image;
-    {
-        Renderer renderer(context, packed, "raycast", frame);
-        renderer.add_samples(1);
-        gpu_image = renderer.mean();
-    }
+    const Image gpu_image = test::render_once(context, packed, "raycast", frame);
     auto reference = [&](glm::vec3 normal) {
         Scene s = quad_scene(c, false, normal);
         PackedScene p = pack_scene(s);
@@ -144,29 +133,22 @@ std::size_t compare(const Case& c, double& contrast)
     Image expected = reference(expected_normal);
     Image flat = reference(glm::vec3(0, 0, 1));
 
-    std::size_t checked = 0, failed = 0;
-    contrast = 0.0;
-    for (std::uint32_t y = 1; y < size; y += 2)
-        for (std::uint32_t x = 1; x < size; x += 2) {
-            glm::vec2 p = 1.2f * glm::vec2(2.0f * (float(x) + 0.5f) / float(size) - 1.0f, 1.0f - 2.0f * (float(y) + 0.5f) / float(size));
-            if (std::abs(p.x) > 0.95f || std::abs(p.y) > 0.95f)
-                continue; // pixels on the quad's edge
-            glm::vec3 got = gpu_image.at(x, y), want = expected.at(x, y);
-            ++checked;
-            bool bad = false;
-            // 8-bit texel decoding is exact on both sides; the tangent's 14-bit encoding tilts the frame by
-            // at most about 2e-4 rad.
-            for (int k = 0; k < 3; ++k)
-                bad = bad || !(std::abs(got[k] - want[k]) <= 2e-3f * want[k] + 5e-4f);
-            failed += bad;
-            if (bad && failed <= 5)
-                ADD_FAILURE() << "pixel " << x << "," << y << ": GPU " << got.r << ", expected " << want.r << " (flat "
-                              << flat.at(x, y).r << ")";
-            contrast = std::max(contrast, double(std::abs(want.r - flat.at(x, y).r)) / std::max(1e-6, double(want.r)));
-        }
-    EXPECT_GT(checked, 350u);
+    // 8-bit texel decoding is exact on both sides; the tangent's 14-bit encoding tilts the frame by at most
+    // about 2e-4 rad.
+    const test::QuadPixelCheck check = test::check_quad_pixels(
+        gpu_image, expected, size, 5e-4f,
+        [&](std::uint32_t x, std::uint32_t y, glm::vec3 got, glm::vec3 want) {
+            std::ostringstream s;
+            s << "GPU " << got.r << ", expected " << want.r << " (flat " << flat.at(x, y).r << ")";
+            return s.str();
+        },
+        [&](std::uint32_t x, std::uint32_t y, glm::vec3 want) {
+            return double(std::abs(want.r - flat.at(x, y).r)) / std::max(1e-6, double(want.r));
+        });
+    contrast = check.contrast;
+    EXPECT_GT(check.checked, 350u);
     EXPECT_EQ(context.validation_messages(), 0u);
-    return failed;
+    return check.failed;
 }
 
 void expect_matches(const Case& c)

@@ -8,6 +8,7 @@
 // emissive slot). The metallicRoughness test compares with the CPU reference of the multiplied factors.
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -17,6 +18,7 @@
 #include "reference/whitted_reference.h"
 #include "render/renderer.h"
 #include "scene/gltf_textures.h"
+#include "support/quad_render_check.h"
 #include "support/texture_lookup.h"
 
 namespace rs {
@@ -71,15 +73,7 @@ Scene quad_scene(bool textured, const Sampling& sampling = {})
         ref.transform = sampling.transform;
     }
     scene.materials.push_back(m);
-    Light light;
-    light.kind = Light::Kind::directional;
-    light.direction = glm::vec3(0, 0, -1);
-    light.intensity = 1.0f;
-    scene.lights.push_back(light);
-    Camera camera;
-    camera.camera_to_world[3] = glm::vec4(0, 0, 3, 1);
-    camera.yfov = 2.0f * std::atan(1.2f / 3.0f);
-    scene.camera = camera;
+    test::add_quad_light_and_camera(scene, glm::vec3(0, 0, -1));
     return scene;
 }
 
@@ -90,13 +84,7 @@ void expect_lookups(const Sampling& sampling)
     const std::uint32_t size = 64;
     Scene textured = quad_scene(true, sampling);
     PackedScene packed = pack_scene(textured);
-    gpu::FrameParams frame = make_frame_params(*textured.camera, packed, size, size, 1u, false);
-    Image gpu_image;
-    {
-        Renderer renderer(context, packed, "raycast", frame);
-        renderer.add_samples(1);
-        gpu_image = renderer.mean();
-    }
+    Image gpu_image = test::render_once(context, packed, "raycast", make_frame_params(*textured.camera, packed, size, size, 1u, false));
     Scene white = quad_scene(false);
     PackedScene packed_white = pack_scene(white);
     Image white_image = render_raycast_reference(packed_white, make_frame_params(*white.camera, packed_white, size, size, 1u, false), 1);
@@ -136,6 +124,24 @@ void expect_lookups(const Sampling& sampling)
     EXPECT_EQ(failed, 0u);
     EXPECT_GT(spread / double(checked), 0.05) << "the expected colours hardly vary: the test would prove little";
     EXPECT_EQ(context.validation_messages(), 0u);
+}
+
+// The GPU image against the expected one on the quad's interior (test::check_quad_pixels, `absolute` its
+// absolute tolerance); `untextured`, the expected image without the texture, shows that the texture matters.
+void expect_matches_on_quad(const Image& gpu_image, const Image& expected, const Image& untextured, std::uint32_t size,
+                            float absolute)
+{
+    const test::QuadPixelCheck c = test::check_quad_pixels(
+        gpu_image, expected, size, absolute,
+        [](std::uint32_t, std::uint32_t, glm::vec3 got, glm::vec3 want) {
+            std::ostringstream s;
+            s << "GPU " << got.r << " " << got.g << " " << got.b << ", expected " << want.r << " " << want.g << " " << want.b;
+            return s.str();
+        },
+        [&](std::uint32_t x, std::uint32_t y, glm::vec3 want) { return glm::length(want - untextured.at(x, y)); });
+    EXPECT_GT(c.checked, 350u);
+    EXPECT_EQ(c.failed, 0u);
+    EXPECT_GT(c.contrast, 0.05) << "the texture hardly changes the image: the test would prove little";
 }
 
 TEST(TexturesGpu, RaycastBaseColourTextureMatchesCpuBilinearLookups) { expect_lookups({}); }
@@ -193,39 +199,14 @@ TEST(TexturesGpu, MetallicRoughnessTextureScalesTheFactors)
     };
     Scene textured = scene_with(true);
     PackedScene packed = pack_scene(textured);
-    Image gpu_image;
-    {
-        Renderer renderer(context, packed, "raycast", make_frame_params(*textured.camera, packed, size, size, 1u, false));
-        renderer.add_samples(1);
-        gpu_image = renderer.mean();
-    }
+    Image gpu_image = test::render_once(context, packed, "raycast", make_frame_params(*textured.camera, packed, size, size, 1u, false));
     auto reference = [&](Scene s) {
         PackedScene p = pack_scene(s);
         return render_raycast_reference(p, make_frame_params(*s.camera, p, size, size, 1u, false), 1);
     };
     Image expected = reference(scene_with(false));
     Image untextured = reference(quad_scene(false)); // to show the texture matters
-    std::size_t checked = 0, failed = 0;
-    double contrast = 0.0;
-    for (std::uint32_t y = 1; y < size; y += 2)
-        for (std::uint32_t x = 1; x < size; x += 2) {
-            glm::vec2 p = 1.2f * glm::vec2(2.0f * (float(x) + 0.5f) / float(size) - 1.0f, 1.0f - 2.0f * (float(y) + 0.5f) / float(size));
-            if (std::abs(p.x) > 0.95f || std::abs(p.y) > 0.95f)
-                continue;
-            glm::vec3 got = gpu_image.at(x, y), want = expected.at(x, y);
-            ++checked;
-            bool bad = false;
-            for (int k = 0; k < 3; ++k)
-                bad = bad || !(std::abs(got[k] - want[k]) <= 2e-3f * want[k] + 2e-4f);
-            failed += bad;
-            if (bad && failed <= 5)
-                ADD_FAILURE() << "pixel " << x << "," << y << ": GPU " << got.r << " " << got.g << " " << got.b << ", expected "
-                              << want.r << " " << want.g << " " << want.b;
-            contrast = std::max(contrast, double(glm::length(want - untextured.at(x, y))));
-        }
-    EXPECT_GT(checked, 350u);
-    EXPECT_EQ(failed, 0u);
-    EXPECT_GT(contrast, 0.05) << "the texture hardly changes the image: the test would prove little";
+    expect_matches_on_quad(gpu_image, expected, untextured, size, 2e-4f);
     EXPECT_EQ(context.validation_messages(), 0u);
 }
 
@@ -273,36 +254,12 @@ TEST(TexturesGpu, TransmissionTextureScalesTheFactor)
     auto whitted = [&](const Scene& scene, bool gpu) {
         PackedScene p = pack_scene(scene);
         gpu::FrameParams frame = make_frame_params(*scene.camera, p, size, size, 1u, false);
-        if (!gpu)
-            return render_whitted_reference(p, frame, 1);
-        Renderer renderer(context, p, "whitted", frame);
-        renderer.add_samples(1);
-        return renderer.mean();
+        return gpu ? test::render_once(context, p, "whitted", frame) : render_whitted_reference(p, frame, 1);
     };
     Image gpu_image = whitted(scene_with(true, factor), true);
     Image expected = whitted(scene_with(false, factor * float(red) / 255.0f), false);
     Image untextured = whitted(scene_with(false, factor), false); // to show the texture matters
-    std::size_t checked = 0, failed = 0;
-    double contrast = 0.0;
-    for (std::uint32_t y = 1; y < size; y += 2)
-        for (std::uint32_t x = 1; x < size; x += 2) {
-            glm::vec2 p = 1.2f * glm::vec2(2.0f * (float(x) + 0.5f) / float(size) - 1.0f, 1.0f - 2.0f * (float(y) + 0.5f) / float(size));
-            if (std::abs(p.x) > 0.95f || std::abs(p.y) > 0.95f)
-                continue;
-            glm::vec3 got = gpu_image.at(x, y), want = expected.at(x, y);
-            ++checked;
-            bool bad = false;
-            for (int k = 0; k < 3; ++k)
-                bad = bad || !(std::abs(got[k] - want[k]) <= 2e-3f * want[k] + 5e-4f);
-            failed += bad;
-            if (bad && failed <= 5)
-                ADD_FAILURE() << "pixel " << x << "," << y << ": GPU " << got.r << " " << got.g << " " << got.b << ", expected "
-                              << want.r << " " << want.g << " " << want.b;
-            contrast = std::max(contrast, double(glm::length(want - untextured.at(x, y))));
-        }
-    EXPECT_GT(checked, 350u);
-    EXPECT_EQ(failed, 0u);
-    EXPECT_GT(contrast, 0.05) << "the texture hardly changes the image: the test would prove little";
+    expect_matches_on_quad(gpu_image, expected, untextured, size, 5e-4f);
     EXPECT_EQ(context.validation_messages(), 0u);
 }
 

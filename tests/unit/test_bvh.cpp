@@ -14,6 +14,7 @@
 #include "bvh/bvh.h"
 #include "bvh/bvh_traversal.h"
 #include "shared/intersect.h"
+#include "support/brute_force_trace.h"
 
 namespace rs {
 namespace {
@@ -92,22 +93,6 @@ std::vector<gpu::Triangle> leaf_triangles(const Soup& soup, const Bvh& bvh)
     for (std::uint32_t id : bvh.prim_order)
         tris.push_back(gpu::Triangle{soup[3 * id], 0u, soup[3 * id + 1], id, soup[3 * id + 2], 0u});
     return tris;
-}
-
-std::optional<Hit> brute_closest(std::span<const gpu::Triangle> tris, const Ray& ray)
-{
-    const gpu::WatertightRay wray = gpu::watertight_ray(ray.origin, ray.direction);
-    std::optional<Hit> best;
-    float t_max = ray.t_max;
-    for (std::uint32_t i = 0; i < tris.size(); ++i) {
-        float t;
-        glm::vec3 bary;
-        if (gpu::intersect_triangle(wray, tris[i].v0, tris[i].v1, tris[i].v2, ray.t_min, t_max, t, bary)) {
-            best = Hit{t, i, bary};
-            t_max = t;
-        }
-    }
-    return best;
 }
 
 bool brute_any(std::span<const gpu::Triangle> tris, const Ray& ray)
@@ -225,7 +210,7 @@ void check_traversal(const Soup& soup, const Bvh& bvh, int rays, std::uint32_t s
     int hits = 0;
     for (int r = 0; r < rays; ++r) {
         Ray ray = random_ray(rng);
-        const std::optional<Hit> expected = brute_closest(tris, ray);
+        const std::optional<Hit> expected = test::brute_force_closest(tris, ray);
         const std::optional<Hit> got = trace_closest(bvh, tris, ray);
         ASSERT_EQ(got.has_value(), expected.has_value()) << "ray " << r;
         ASSERT_EQ(trace_any(bvh, tris, ray), expected.has_value()) << "ray " << r;
@@ -253,7 +238,7 @@ void check_traversal(const Soup& soup, const Bvh& bvh, int rays, std::uint32_t s
         segment.t_min = expected->t * (0.5f + unit(rng));
         ASSERT_EQ(trace_any(bvh, tris, segment), brute_any(tris, segment)) << "ray " << r;
         const std::optional<Hit> beyond = trace_closest(bvh, tris, segment);
-        const std::optional<Hit> beyond_expected = brute_closest(tris, segment);
+        const std::optional<Hit> beyond_expected = test::brute_force_closest(tris, segment);
         ASSERT_EQ(beyond.has_value(), beyond_expected.has_value()) << "ray " << r;
         if (beyond) {
             ASSERT_EQ(beyond->t, beyond_expected->t) << "ray " << r;
@@ -426,7 +411,7 @@ void check_scale_local_traversal(const Soup& soup, const Bvh& bvh, int rays, std
         if (!std::isfinite(ray.direction.x) || ray.origin == aim)
             continue;
 
-        const std::optional<Hit> expected = brute_closest(tris, ray);
+        const std::optional<Hit> expected = test::brute_force_closest(tris, ray);
         const std::optional<Hit> got = trace_closest(bvh, tris, ray);
         if (!expected) {
             ASSERT_FALSE(got.has_value()) << "ray " << r;

@@ -11,6 +11,7 @@
 #include "bvh/bvh_traversal.h"
 #include "packed/packed_scene.h"
 #include "shared/intersect_shapes.h"
+#include "support/brute_force_trace.h"
 #include "support/instanced_scene.h"
 #include "support/test_scenes.h"
 
@@ -127,28 +128,6 @@ TEST(InstancingPack, BothLevelsFitTheTraversalStack)
     EXPECT_THROW(build_bvh(soup, options), std::length_error);
 }
 
-struct BruteHit {
-    float t;
-    std::uint32_t primitive;
-    glm::vec3 bary;
-};
-
-std::optional<BruteHit> brute_closest(const std::vector<gpu::Triangle>& prims, const Ray& ray)
-{
-    const gpu::WatertightRay wr = gpu::watertight_ray(ray.origin, ray.direction);
-    std::optional<BruteHit> best;
-    float t_max = ray.t_max;
-    for (std::uint32_t i = 0; i < prims.size(); ++i) {
-        float t;
-        glm::vec3 bary;
-        if (gpu::intersect_primitive(wr, ray.origin, ray.direction, prims[i], ray.t_min, t_max, t, bary)) {
-            best = BruteHit{t, i, bary};
-            t_max = t;
-        }
-    }
-    return best;
-}
-
 glm::vec3 front_normal(const gpu::Triangle& tri, glm::vec3 bary)
 {
     glm::vec3 p, n;
@@ -176,7 +155,7 @@ TEST(InstancingTraversal, ClosestAndAnyHitAgreeWithBruteForceOverTheFlattenedSce
         glm::vec3 origin(4.0f * u(rng), 1.5f + 2.0f * u(rng), 4.0f * u(rng));
         glm::vec3 target(2.0f * u(rng), 0.5f + 0.5f * u(rng), 1.5f * u(rng));
         Ray ray{origin, glm::normalize(target - origin)};
-        const std::optional<BruteHit> expected = brute_closest(flat.triangles, ray);
+        const std::optional<Hit> expected = test::brute_force_closest(flat.triangles, ray);
         const std::optional<Hit> got = trace_closest(bvh, ray);
         if (expected.has_value() != got.has_value()) {
             ++disagreements;
@@ -194,16 +173,16 @@ TEST(InstancingTraversal, ClosestAndAnyHitAgreeWithBruteForceOverTheFlattenedSce
         }
         const WorldHit w = world_hit(instanced, *got);
         const glm::vec3 n_got = front_normal(w.primitive, w.bary);
-        const glm::vec3 n_expected = front_normal(flat.triangles[expected->primitive], expected->bary);
+        const glm::vec3 n_expected = front_normal(flat.triangles[expected->triangle], expected->bary);
         EXPECT_GT(glm::dot(n_got, n_expected), 0.999f) << "ray " << r << ", instance " << got->instance;
-        EXPECT_EQ(w.primitive.material, flat.triangles[expected->primitive].material) << "ray " << r;
+        EXPECT_EQ(w.primitive.material, flat.triangles[expected->triangle].material) << "ray " << r;
         if (got->instance > 0) {
             ++instanced_hits;
             mirrored_hits += got->instance >= 4; // placements 3 and 4 mirror
         }
         // A segment that ends just before the hit is free; one just past it is blocked.
         EXPECT_FALSE(trace_any(bvh, Ray{origin, ray.direction, 0.0f, expected->t * 0.999f}) &&
-                     !brute_closest(flat.triangles, Ray{origin, ray.direction, 0.0f, expected->t * 0.999f}))
+                     !test::brute_force_closest(flat.triangles, Ray{origin, ray.direction, 0.0f, expected->t * 0.999f}))
             << "ray " << r;
         EXPECT_TRUE(trace_any(bvh, Ray{origin, ray.direction, 0.0f, expected->t * 1.001f})) << "ray " << r;
     }

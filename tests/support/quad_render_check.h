@@ -1,0 +1,80 @@
+// The head-on quad of the texture and normal-map GPU tests: the quad (-1, -1, 0) to (1, 1, 0) seen from
+// (0, 0, 3) with half the image height covering 1.2 m at the quad (aspect 1). Rendering it once on the GPU,
+// and comparing the GPU image with the expected one pixel by pixel on the quad's interior. Header-only so
+// that every test binary can use it.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "gpu/vulkan_context.h"
+#include "image/image.h"
+#include "packed/packed_scene.h"
+#include "render/renderer.h"
+#include "scene/scene.h"
+
+namespace rs::test {
+
+// The camera at (0, 0, 3) looking down -z whose half image height covers 1.2 m at the quad, and a directional
+// light of intensity 1 shining along `light_direction`.
+inline void add_quad_light_and_camera(Scene& scene, glm::vec3 light_direction)
+{
+    Light light;
+    light.kind = Light::Kind::directional;
+    light.direction = light_direction;
+    light.intensity = 1.0f;
+    scene.lights.push_back(light);
+    Camera camera;
+    camera.camera_to_world[3] = glm::vec4(0, 0, 3, 1);
+    camera.yfov = 2.0f * std::atan(1.2f / 3.0f);
+    scene.camera = camera;
+}
+
+// One sample per pixel of `integrator` on the GPU.
+inline Image render_once(const VulkanContext& context, const PackedScene& packed, const std::string& integrator,
+                         const gpu::FrameParams& frame)
+{
+    Renderer renderer(context, packed, integrator, frame);
+    renderer.add_samples(1);
+    return renderer.mean();
+}
+
+struct QuadPixelCheck {
+    std::size_t checked = 0;
+    std::size_t failed = 0;
+    double contrast = 0.0; // the largest contrast_of over the checked pixels
+};
+
+// Every other pixel of a size x size image whose centre ray meets the quad more than 0.05 inside its edges
+// (nearer, the two sides may decide the edge differently). A pixel fails when a channel of `got` differs
+// from `expected` by more than 2e-3 relative plus `absolute`; the first five failures are test failures
+// that say describe(x, y, got, want) (a string).
+template <typename Describe, typename Contrast>
+QuadPixelCheck check_quad_pixels(const Image& got_image, const Image& expected, std::uint32_t size, float absolute,
+                                 Describe describe, Contrast contrast_of)
+{
+    QuadPixelCheck c;
+    for (std::uint32_t y = 1; y < size; y += 2)
+        for (std::uint32_t x = 1; x < size; x += 2) {
+            glm::vec2 p = 1.2f * glm::vec2(2.0f * (float(x) + 0.5f) / float(size) - 1.0f, 1.0f - 2.0f * (float(y) + 0.5f) / float(size));
+            if (std::abs(p.x) > 0.95f || std::abs(p.y) > 0.95f)
+                continue;
+            glm::vec3 got = got_image.at(x, y), want = expected.at(x, y);
+            ++c.checked;
+            bool bad = false;
+            for (int k = 0; k < 3; ++k)
+                bad = bad || !(std::abs(got[k] - want[k]) <= 2e-3f * want[k] + absolute);
+            c.failed += bad;
+            if (bad && c.failed <= 5)
+                ADD_FAILURE() << "pixel " << x << "," << y << ": " << describe(x, y, got, want);
+            c.contrast = std::max(c.contrast, double(contrast_of(x, y, want)));
+        }
+    return c;
+}
+
+} // namespace rs::test
