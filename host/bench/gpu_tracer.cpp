@@ -103,7 +103,7 @@ GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, Tra
         scene_bytes_ = scene.bvh.nodes.size() * sizeof(gpu::BvhNode) + scene.triangles.size() * sizeof(gpu::Triangle);
     }
     pipeline_ = std::make_unique<ComputePipeline>(context, ray_query ? "trace_rays_rq" : "trace_rays", bindings,
-                                                  std::uint32_t(sizeof(gpu::DispatchParams)));
+                                                  std::uint32_t(sizeof(gpu::DispatchParams)), traversal_specialization(scene.triangles, 0));
     for (std::uint32_t b = 0; b < gpu::RS_BINDING_COUNT; ++b)
         if (b != gpu::RS_BINDING_FRAME)
             pipeline_->bind_buffer(b, unused_);

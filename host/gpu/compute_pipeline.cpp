@@ -8,7 +8,8 @@
 namespace rs {
 
 ComputePipeline::ComputePipeline(const VulkanContext& context, const std::string& shader_name,
-                                 const std::vector<VkDescriptorType>& bindings, std::uint32_t push_constant_bytes)
+                                 const std::vector<VkDescriptorType>& bindings, std::uint32_t push_constant_bytes,
+                                 const std::vector<std::uint32_t>& specialization)
     : device_(context.device()), bindings_(bindings), push_constant_bytes_(push_constant_bytes)
 {
     std::vector<std::uint32_t> spirv = embedded_spirv(shader_name);
@@ -47,6 +48,13 @@ ComputePipeline::ComputePipeline(const VulkanContext& context, const std::string
         pipeline_info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
         pipeline_info.stage.module = module_;
         pipeline_info.stage.pName = "main";
+        std::vector<VkSpecializationMapEntry> entries;
+        for (std::uint32_t id = 0; id < specialization.size(); ++id)
+            entries.push_back({id, id * std::uint32_t(sizeof(std::uint32_t)), sizeof(std::uint32_t)});
+        VkSpecializationInfo specialization_info{std::uint32_t(entries.size()), entries.data(),
+                                                 specialization.size() * sizeof(std::uint32_t), specialization.data()};
+        if (!specialization.empty())
+            pipeline_info.stage.pSpecializationInfo = &specialization_info;
         pipeline_info.layout = layout_;
         vk_check(vkCreateComputePipelines(device_, VK_NULL_HANDLE, 1, &pipeline_info, nullptr, &pipeline_),
                  ("vkCreateComputePipelines (" + shader_name + ")").c_str());

@@ -15,9 +15,11 @@ namespace rs {
 
 class ComputePipeline {
 public:
-    // bindings[i] is the descriptor type of binding i in set 0.
+    // bindings[i] is the descriptor type of binding i in set 0; specialization[i] the 32-bit value of the
+    // shader's specialization constant with constant_id i (a bool as 0 or 1), where it has one.
     ComputePipeline(const VulkanContext& context, const std::string& shader_name,
-                    const std::vector<VkDescriptorType>& bindings, std::uint32_t push_constant_bytes);
+                    const std::vector<VkDescriptorType>& bindings, std::uint32_t push_constant_bytes,
+                    const std::vector<std::uint32_t>& specialization = {});
     ~ComputePipeline();
     ComputePipeline(const ComputePipeline&) = delete;
     ComputePipeline& operator=(const ComputePipeline&) = delete;

@@ -187,6 +187,18 @@ PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options, Insta
     return packed;
 }
 
+std::vector<std::uint32_t> traversal_specialization(std::span<const gpu::Triangle> primitives, std::size_t instances)
+{
+    std::vector<std::uint32_t> values(gpu::RS_SPEC_COUNT, 0u);
+    values[gpu::RS_SPEC_TWO_LEVEL] = instances > 0 ? 1u : 0u;
+    values[gpu::RS_SPEC_HIT_FILTER] =
+        std::any_of(primitives.begin(), primitives.end(),
+                    [](const gpu::Triangle& t) { return (t.flags & gpu::RS_TRIANGLE_HIT_FILTERED) != 0u; })
+            ? 1u
+            : 0u;
+    return values;
+}
+
 gpu::FrameParams make_frame_params(const Camera& camera, const PackedScene& packed, std::uint32_t width,
                                    std::uint32_t height, std::uint32_t seed, bool jitter,
                                    const TracingOptions& tracing)

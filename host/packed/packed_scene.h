@@ -3,6 +3,7 @@
 // the CPU reference integrators read the very same arrays.
 #pragma once
 
+#include <span>
 #include <vector>
 
 #include "bvh/bvh.h"
@@ -57,6 +58,11 @@ std::vector<gpu::Emitter> build_emitters(const std::vector<gpu::Triangle>& trian
 // shared references were rendered (Mitsuba 3, max_depth 16, rr_depth 5).
 inline constexpr std::uint32_t path_max_segments = 16;
 inline constexpr std::uint32_t path_roulette_start = 5;
+
+// The values of the traversal's specialization constants (shared/layout.h, RS_SPEC_*) for a kernel that
+// traverses these leaf-ordered primitives under `instances` instances (0: a single-level BVH): features the
+// scene does not use are switched off.
+std::vector<std::uint32_t> traversal_specialization(std::span<const gpu::Triangle> primitives, std::size_t instances);
 
 // The camera and image constants of a render. The image's own aspect ratio (width / height) is used.
 gpu::FrameParams make_frame_params(const Camera& camera, const PackedScene& packed, std::uint32_t width,

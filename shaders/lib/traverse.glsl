@@ -10,6 +10,10 @@
 #include "lib/instances.glsl"
 #include "shared/intersect_shapes.h"
 
+// True unless the host says the scene has no such thing; the defaults are right for every scene.
+layout(constant_id = RS_SPEC_TWO_LEVEL) const bool rs_two_level = true;
+layout(constant_id = RS_SPEC_HIT_FILTER) const bool rs_hit_filter = true;
+
 struct Hit {
     float t;
     uint triangle; // index into triangles[] (leaf order): a triangle or an analytic primitive
@@ -50,7 +54,7 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
         return false;
 
     const uint no_base = 0xFFFFFFFFu;
-    bool in_blas = frame.options.w == 0u; // a single-level BVH is one BLAS in world space
+    bool in_blas = !rs_two_level || frame.options.w == 0u; // a single-level BVH is one BLAS in world space
     uint blas_base = no_base;             // the stack size when the current instance was entered
     uint instance = 0u;
     uint stack[RS_BVH_STACK_SIZE];
@@ -59,7 +63,7 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
     bool found = false;
     while (true) {
         BvhNode n = nodes[node];
-        if (n.count > 0u && !in_blas) {
+        if (rs_two_level && n.count > 0u && !in_blas) {
             instance = n.first;
             origin = affine_point(instances[instance].world_to_object, world_origin);
             direction = affine_vector(instances[instance].world_to_object, world_direction);
@@ -76,7 +80,7 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
                 float t;
                 vec3 bary;
                 if (intersect_primitive(wr, origin, direction, tri, t_min, hit.t, t, bary) &&
-                    ((tri.flags & RS_TRIANGLE_HIT_FILTERED) == 0u || hit_exists(tri, i, bary, origin, direction))) {
+                    (!rs_hit_filter || (tri.flags & RS_TRIANGLE_HIT_FILTERED) == 0u || hit_exists(tri, i, bary, origin, direction))) {
                     hit.t = t;
                     hit.triangle = i;
                     hit.bary = bary;
@@ -106,7 +110,7 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
                 continue;
             }
         }
-        if (in_blas && stack_size == blas_base) {
+        if (rs_two_level && in_blas && stack_size == blas_base) {
             in_blas = false;
             blas_base = no_base;
             origin = world_origin;

@@ -15,6 +15,7 @@
 #include "scene/material.h"
 #include "scene/scene_error.h"
 #include "shared/hit_filter.h"
+#include "support/instanced_scene.h"
 #include "support/test_scenes.h"
 #include "support/test_support.h"
 
@@ -141,6 +142,29 @@ struct QuadTrace {
         return trace_closest(scene_bvh(packed), Ray{origin, direction}).has_value();
     }
 };
+
+// The traversal's specialization constants (shared/layout.h, RS_SPEC_*) switch the hit filter off only for
+// scenes without a filtered primitive, and the two-level walk only for single-level BVHs: switched off
+// wrongly, the GPU tests of alpha modes and instancing would render these scenes wrong.
+TEST(AlphaModes, TraversalSpecializationSwitchesOffOnlyWhatTheSceneDoesNotUse)
+{
+    auto spec = [](const PackedScene& p) { return traversal_specialization(p.triangles, p.instancing.instances); };
+    Material opaque;
+    opaque.cull_back_faces = false;
+    EXPECT_EQ(spec(QuadTrace(opaque).packed), (std::vector<std::uint32_t>{0u, 0u}));
+    for (Material::AlphaMode mode : {Material::AlphaMode::mask, Material::AlphaMode::blend}) {
+        Material m = opaque;
+        m.alpha_mode = mode;
+        EXPECT_EQ(spec(QuadTrace(m).packed)[gpu::RS_SPEC_HIT_FILTER], 1u);
+    }
+    Material culled = opaque;
+    culled.cull_back_faces = true;
+    EXPECT_EQ(spec(QuadTrace(culled).packed)[gpu::RS_SPEC_HIT_FILTER], 1u);
+
+    const Scene instanced = test::instanced_scene();
+    EXPECT_EQ(spec(pack_scene(instanced))[gpu::RS_SPEC_TWO_LEVEL], 1u);
+    EXPECT_EQ(spec(pack_scene(instanced, {}, Instancing::never))[gpu::RS_SPEC_TWO_LEVEL], 0u);
+}
 
 TEST(AlphaModes, CpuTraversalMasksCullsAndBlends)
 {
