@@ -9,13 +9,26 @@ set(test_definitions
 
 # Every Vulkan instance a test creates has the validation layers on (synchronization validation
 # included), and any message they print fails the test. Under the sanitize preset a sanitizer report
-# fails the test too (docs/sanitizers.md); the suppressions cover leaks inside lavapipe's LLVM only.
+# fails the test too (docs/sanitizers.md); the suppressions cover leaks inside the Vulkan driver
+# (lavapipe, its LLVM) and the validation layer only.
 set(test_environment RAYSTACK_VALIDATE=1 XDG_RUNTIME_DIR=/tmp)
 if(RAYSTACK_SANITIZE)
+    # The Vulkan loader unloads the driver and the layer at vkDestroyInstance, before LeakSanitizer's report
+    # at exit, which then cannot name their frames (and no suppression can match them). Preloading them
+    # keeps them mapped; ASan's check that its runtime comes first among the libraries would refuse that.
+    set(preload "")
+    foreach(library libvulkan_lvp.so libVkLayer_khronos_validation.so)
+        find_library(path_${library} NAMES ${library})
+        if(path_${library})
+            list(APPEND preload ${path_${library}})
+        endif()
+    endforeach()
+    list(JOIN preload ":" preload)
     list(APPEND test_environment
-        ASAN_OPTIONS=detect_leaks=1
+        ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0
         LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tools/sanitizers/lsan.supp:print_suppressions=0
-        UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1)
+        UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+        LD_PRELOAD=${preload})
 endif()
 
 # One binary per folder; its tests carry the folder's name as a ctest label (ctest -L corpus).
