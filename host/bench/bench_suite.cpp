@@ -499,7 +499,7 @@ void Suite::bench_scene(const BenchScene& scene)
         // either way, and an isolated ray can fall outside every explained class (1 shadow ray of 9941 on
         // triangles-100k, Mesa 25.0.7; not analysed yet). The traversal and the acceleration structure are
         // the driver's, so isolated rays are reported; more than 0.1% of a
-        // batch (the allowance tests/gpu/test_ray_query_gpu.cpp gives edges and ties) means a fault in how
+        // batch (the allowance tests/gpu/test_bench_trace_gpu.cpp gives edges and ties) means a fault in how
         // raystack feeds it (primitive order, interval ends) and fails the run.
         if (gpu_rq) {
             const Agreement a = compare_hits(batch.rays, gpu_rq_hits, cpu_hits, scene.positions, batch.any_hit, blockers);

@@ -1,10 +1,18 @@
-// The benchmark's trace-only kernel (shaders/trace_rays.comp through bench::GpuTracer) against independent
-// answers: analytic distances on a known quad, and the CPU traversal of host/bvh ray by ray on generated
-// scenes. The two traversals run the same arithmetic, but the shader compiler may fuse multiply-adds, so a
-// ray that grazes an edge may go either way: such rays (checked by their barycentric distance to an edge)
-// are allowed, at most 0.1% of a batch, and every other ray must give the same primitive and distance.
+// The benchmark's trace-only kernels through bench::GpuTracer, both backends: shaders/trace_rays.comp on
+// raystack's BVH, and shaders/trace_rays_rq.comp on the driver's acceleration structure (built by
+// host/gpu/acceleration_structure.cpp) where the device offers VK_KHR_ray_query (Mesa 25 lavapipe does, Mesa
+// 22.3 does not: tools/mesa_side_by_side.sh runs these tests on both; elsewhere the ray-query cases report
+// themselves SKIPPED with the reason). Each is checked against independent answers: analytic distances on a
+// known quad, and the CPU traversal of host/bvh ray by ray on generated scenes.
+//
+// Rays that graze an edge may go either way: raystack's kernel runs the CPU's arithmetic but the shader
+// compiler may fuse multiply-adds, and the driver's triangle test is not raystack's watertight one. Such rays
+// (by barycentric distance to an edge) are allowed, at most 0.1% of a batch; for the driver's traversal also
+// equal-distance hits on the neighbouring triangle of a shared edge (ties). Every other ray must give the
+// same primitive and distance.
 #include <cmath>
 #include <limits>
+#include <ostream>
 
 #include <gtest/gtest.h>
 
@@ -14,16 +22,36 @@
 #include "bench/gpu_tracer.h"
 #include "bench/ray_batches.h"
 #include "bench/traced_scene.h"
+#include "bvh/bvh_traversal.h"
+#include "gpu/vk_check.h"
 #include "gpu/vulkan_context.h"
 
 namespace rs::bench {
+
+// For gtest's test names and messages (found by argument-dependent lookup, so outside the unnamed namespace).
+void PrintTo(TraceBackend backend, std::ostream* os) { *os << (backend == TraceBackend::bvh ? "bvh" : "ray_query"); }
+
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-class BenchTraceGpu : public ::testing::Test {
+ContextOptions options_for(TraceBackend backend)
+{
+    ContextOptions o{true, std::nullopt};
+    o.ray_query = backend == TraceBackend::ray_query;
+    return o;
+}
+
+class BenchTraceGpu : public ::testing::TestWithParam<TraceBackend> {
 protected:
-    VulkanContext context{ContextOptions{true, std::nullopt}};
+    VulkanContext context{options_for(GetParam())};
+    bool ray_query() const { return GetParam() == TraceBackend::ray_query; }
+    void SetUp() override
+    {
+        if (ray_query() && !context.ray_query_enabled())
+            GTEST_SKIP() << "ray query: not offered by this device (" << context.info().name << ", "
+                         << context.info().driver_info << "; Mesa 25 lavapipe has it: tools/mesa_side_by_side.sh run ...)";
+    }
     void TearDown() override { EXPECT_EQ(context.validation_messages(), 0u) << "Vulkan validation messages"; }
 
     // Traces `rays` on the GPU and on the CPU and expects them to agree (edge cases aside).
@@ -31,7 +59,8 @@ protected:
     {
         ASSERT_FALSE(rays.empty());
         const TracedScene traced = prepare_scene(scene.positions, {});
-        GpuTracer tracer(context, traced);
+        GpuTracer tracer(context, traced, GetParam());
+        EXPECT_EQ(tracer.backend(), GetParam());
         tracer.set_rays(rays);
         EXPECT_GT(tracer.trace(any_hit), 0.0);
         const std::vector<gpu::TraceHit> gpu_hits = tracer.hits();
@@ -41,14 +70,23 @@ protected:
             hits += h.primitive != gpu::RS_TRACE_MISS;
         EXPECT_GT(hits, rays.size() / 10) << "too few hits for the comparison to mean much";
         EXPECT_LT(hits, rays.size()) << "every ray hit: misses are untested";
-        const Agreement a = compare_hits(rays, gpu_hits, cpu_hits, scene.positions, any_hit);
+        auto blockers = [&](std::size_t i) {
+            std::vector<gpu::TraceHit> found;
+            const gpu::TraceRay& r = rays[i];
+            if (const auto h = trace_closest(traced.bvh, traced.triangles, Ray{r.origin, r.direction, r.t_min, r.t_max}))
+                found.push_back({h->t, traced.triangles[h->triangle].source});
+            return found;
+        };
+        const Agreement a = compare_hits(rays, gpu_hits, cpu_hits, scene.positions, any_hit, blockers);
         EXPECT_EQ(a.other, 0u) << a.summary();
-        EXPECT_EQ(a.ties, 0u) << a.summary(); // these scenes have no coincident triangles
+        EXPECT_EQ(a.ends, 0u) << a.summary();
+        // The generated scenes have no coincident triangles: raystack's own kernel must see no ties at all.
+        EXPECT_LE(a.ties, ray_query() ? rays.size() / 1000 : 0u) << a.summary();
         EXPECT_LE(a.edges, rays.size() / 1000) << a.summary();
     }
 };
 
-TEST_F(BenchTraceGpu, QuadHitsAtTheAnalyticDistance)
+TEST_P(BenchTraceGpu, QuadHitsAtTheAnalyticDistance)
 {
     // Two triangles: the square [-1, 1]^2 at z = -2, split along y = x; input order 0 (below the diagonal), 1.
     BenchScene scene;
@@ -60,14 +98,17 @@ TEST_F(BenchTraceGpu, QuadHitsAtTheAnalyticDistance)
         const float y = -1.5f + 3.0f * (float(i / 8) + 0.61f) / 5.0f;
         rays.push_back({glm::vec3(x, y, 1.0f), 0.0f, glm::vec3(0, 0, -1), kInf}); // t = 3 where it hits
     }
-    rays.push_back({glm::vec3(0.5f, -0.5f, 1.0f), 0.0f, glm::vec3(0, 0, -1), 2.5f});  // ends before the quad
-    rays.push_back({glm::vec3(0.5f, -0.5f, 1.0f), 3.5f, glm::vec3(0, 0, -1), kInf});  // starts behind it
-    rays.push_back({glm::vec3(0.5f, -0.5f, 1.0f), 0.0f, glm::vec3(0, 0, -2), kInf});  // t in direction lengths: 1.5
-    GpuTracer tracer(context, traced);
+    rays.push_back({glm::vec3(0.5f, -0.5f, 1.0f), 0.0f, glm::vec3(0, 0, -1), 2.5f}); // ends before the quad
+    rays.push_back({glm::vec3(0.5f, -0.5f, 1.0f), 3.5f, glm::vec3(0, 0, -1), kInf}); // starts behind it
+    rays.push_back({glm::vec3(0.5f, -0.5f, 1.0f), 0.0f, glm::vec3(0, 0, -2), kInf}); // t in direction lengths: 1.5
+    rays.push_back({glm::vec3(-0.5f, 0.5f, -3.0f), 0.0f, glm::vec3(0, 0, 1), kInf}); // from behind: no culling, t = 1
+    GpuTracer tracer(context, traced, GetParam());
     tracer.set_rays(rays);
     tracer.trace(false);
     const std::vector<gpu::TraceHit> hits = tracer.hits();
     ASSERT_EQ(hits.size(), rays.size());
+    // raystack's kernel computes t as the CPU does; the driver's own triangle test only to float precision.
+    const float tolerance = ray_query() ? 1e-5f : 1e-6f;
     int hit_count = 0;
     for (std::size_t i = 0; i < 40; ++i) {
         const glm::vec3 o = rays[i].origin;
@@ -79,14 +120,16 @@ TEST_F(BenchTraceGpu, QuadHitsAtTheAnalyticDistance)
         }
         ++hit_count;
         EXPECT_EQ(hits[i].primitive, o.y < o.x ? 0u : 1u) << "ray " << i;
-        EXPECT_NEAR(hits[i].t, 3.0f, 1e-6f) << "ray " << i;
+        EXPECT_NEAR(hits[i].t, 3.0f, tolerance) << "ray " << i;
     }
     EXPECT_GT(hit_count, 5);
     EXPECT_LT(hit_count, 35);
     EXPECT_EQ(hits[40].primitive, gpu::RS_TRACE_MISS);
     EXPECT_EQ(hits[41].primitive, gpu::RS_TRACE_MISS);
     EXPECT_EQ(hits[42].primitive, 0u);
-    EXPECT_NEAR(hits[42].t, 1.5f, 1e-6f);
+    EXPECT_NEAR(hits[42].t, 1.5f, tolerance);
+    EXPECT_EQ(hits[43].primitive, 1u);
+    EXPECT_NEAR(hits[43].t, 1.0f, tolerance);
 
     // Any-hit: the same rays say blocked exactly where they hit, with t = t_max.
     tracer.trace(true);
@@ -99,14 +142,14 @@ TEST_F(BenchTraceGpu, QuadHitsAtTheAnalyticDistance)
     }
 }
 
-TEST_F(BenchTraceGpu, PrimaryAndIncoherentRaysMatchTheCpuTraversal)
+TEST_P(BenchTraceGpu, PrimaryAndIncoherentRaysMatchTheCpuTraversal)
 {
     const BenchScene scene = generate_scene(Generator::displaced_sphere, 3000, 5);
     expect_agreement(scene, primary_rays(scene.camera, 48, 32), false);
     expect_agreement(scene, incoherent_rays(scene.bounds(), 2000, 5), false);
 }
 
-TEST_F(BenchTraceGpu, DiffuseAndShadowRaysMatchTheCpuTraversal)
+TEST_P(BenchTraceGpu, DiffuseAndShadowRaysMatchTheCpuTraversal)
 {
     const BenchScene scene = generate_scene(Generator::box_city, 3000, 5);
     const TracedScene traced = prepare_scene(scene.positions, {});
@@ -115,6 +158,28 @@ TEST_F(BenchTraceGpu, DiffuseAndShadowRaysMatchTheCpuTraversal)
     expect_agreement(scene, diffuse_rays(primary, hits, scene.positions, 5), false);
     // Bounces between the boxes and the ground; the light is above the city, so some points are in shadow.
     expect_agreement(scene, shadow_rays(primary, hits, scene.positions, scene.light), true);
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, BenchTraceGpu, ::testing::Values(TraceBackend::bvh, TraceBackend::ray_query),
+                         [](const ::testing::TestParamInfo<TraceBackend>& info) {
+                             return info.param == TraceBackend::bvh ? std::string("OwnBvh") : std::string("RayQuery");
+                         });
+
+// Without ray queries on the context (every device, Mesa 22.3 included) the backend refuses with the reason.
+TEST(RayQueryBackend, RefusesAContextWithoutRayQueries)
+{
+    VulkanContext plain{ContextOptions{true, std::nullopt}};
+    EXPECT_FALSE(plain.ray_query_enabled());
+    BenchScene scene;
+    scene.positions = {{-1, -1, -2}, {1, -1, -2}, {1, 1, -2}};
+    const TracedScene traced = prepare_scene(scene.positions, {});
+    try {
+        GpuTracer tracer(plain, traced, TraceBackend::ray_query);
+        ADD_FAILURE() << "the ray-query backend was made on a context without ray queries";
+    } catch (const GpuError& e) {
+        EXPECT_NE(std::string(e.what()).find("ray query: not offered by this device"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(plain.validation_messages(), 0u);
 }
 
 } // namespace
