@@ -243,20 +243,24 @@ const std::vector<Case>& rough_cases()
     return cases;
 }
 
+// Chi-square test of the sampled directions of case c seen from its theta_o (at phi 0.3) against its pdf.
+void expect_samples_follow_the_pdf(const Case& c, unsigned seed, int samples)
+{
+    Bsdf b = make(c.material, c.front_face);
+    FitResult r = goodness_of_fit(b, direction(glm::radians(c.theta_o), 0.3f), seed, samples);
+    EXPECT_GT(r.p_value, per_test_significance())
+        << describe(c) << ": chi2 " << r.chi2 << " with " << r.dof << " degrees of freedom";
+    // The pdf integrates to the fraction of samples that come back (the rest end the path).
+    EXPECT_NEAR(r.pdf_integral, r.sampled_fraction, 0.01) << describe(c);
+    EXPECT_LE(r.pdf_integral, 1.001) << describe(c);
+}
+
 TEST(Bsdf, SampledDirectionsFollowThePdf)
 {
     ASSERT_LE(rough_cases().size() + 3 + 8, std::size_t(chi2_test_count)); // + the clearcoat tests' 6 + 2
     unsigned seed = 1;
-    for (const Case& c : rough_cases()) {
-        Bsdf b = make(c.material, c.front_face);
-        vec3 wo = direction(glm::radians(c.theta_o), 0.3f);
-        FitResult r = goodness_of_fit(b, wo, seed++);
-        EXPECT_GT(r.p_value, per_test_significance())
-            << describe(c) << ": chi2 " << r.chi2 << " with " << r.dof << " degrees of freedom";
-        // The pdf integrates to the fraction of samples that come back (the rest end the path).
-        EXPECT_NEAR(r.pdf_integral, r.sampled_fraction, 0.01) << describe(c);
-        EXPECT_LE(r.pdf_integral, 1.001) << describe(c);
-    }
+    for (const Case& c : rough_cases())
+        expect_samples_follow_the_pdf(c, seed++, 200000);
 }
 
 TEST(Bsdf, NonDeltaPartOfSmoothMaterialsFollowsThePdf)
@@ -471,14 +475,8 @@ const std::vector<Case>& coat_cases()
 TEST(BsdfClearcoat, SampledDirectionsFollowThePdf)
 {
     unsigned seed = 400;
-    for (const Case& c : coat_cases()) {
-        Bsdf b = make(c.material, c.front_face);
-        FitResult r = goodness_of_fit(b, direction(glm::radians(c.theta_o), 0.3f), seed++, 100000);
-        EXPECT_GT(r.p_value, per_test_significance())
-            << describe(c) << ": chi2 " << r.chi2 << " with " << r.dof << " degrees of freedom";
-        EXPECT_NEAR(r.pdf_integral, r.sampled_fraction, 0.01) << describe(c);
-        EXPECT_LE(r.pdf_integral, 1.001) << describe(c);
-    }
+    for (const Case& c : coat_cases())
+        expect_samples_follow_the_pdf(c, seed++, 100000);
 }
 
 TEST(BsdfClearcoat, SmoothCoatLeavesTheBaseToThePdf)
