@@ -13,6 +13,7 @@
 // True unless the host says the scene has no such thing; the defaults are right for every scene.
 layout(constant_id = RS_SPEC_TWO_LEVEL) const bool rs_two_level = true;
 layout(constant_id = RS_SPEC_HIT_FILTER) const bool rs_hit_filter = true;
+layout(constant_id = RS_SPEC_ANALYTIC) const bool rs_analytic = true;
 
 struct Hit {
     float t;
@@ -79,7 +80,9 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
                 Triangle tri = triangles[i];
                 float t;
                 vec3 bary;
-                if (intersect_primitive(wr, origin, direction, tri, t_min, hit.t, t, bary) &&
+                bool intersected = rs_analytic ? intersect_primitive(wr, origin, direction, tri, t_min, hit.t, t, bary)
+                                           : intersect_triangle(wr, tri.v0, tri.v1, tri.v2, t_min, hit.t, t, bary);
+                if (intersected &&
                     (!rs_hit_filter || (tri.flags & RS_TRIANGLE_HIT_FILTERED) == 0u || hit_exists(tri, i, bary, origin, direction))) {
                     hit.t = t;
                     hit.triangle = i;

@@ -53,12 +53,13 @@ RS_CONST(uint, RS_BVH_STACK_SIZE, 64u);
 
 // Specialization constant IDs (Vulkan 1.2 spec 10.8) of the traversal (lib/traverse.glsl), booleans that the
 // host sets from the packed scene (traversal_specialization, host/packed/packed_scene.h). A scene without
-// instances or without hit-filtered primitives gets a kernel with that code removed before the driver
-// compiles it: on lavapipe the alpha hook alone (an inlined texture fetch) made every ray 2-5x slower
-// (docs/benchmarks.md), though it never ran. Shaders that do not traverse ignore them.
+// instances, without hit-filtered primitives or without analytic shapes gets a kernel with that code removed
+// before the driver compiles it: on lavapipe the alpha hook alone (an inlined texture fetch) made every ray
+// 2-5x slower (docs/benchmarks.md), though it never ran. Shaders that do not traverse ignore them.
 RS_CONST(uint, RS_SPEC_TWO_LEVEL, 0u);  // the BVH has a top level over instances (docs/instancing.md)
 RS_CONST(uint, RS_SPEC_HIT_FILTER, 1u); // some primitive is RS_TRIANGLE_HIT_FILTERED
-RS_CONST(uint, RS_SPEC_COUNT, 2u);
+RS_CONST(uint, RS_SPEC_ANALYTIC, 2u);   // some primitive is not a triangle (RS_PRIMITIVE_KIND_MASK)
+RS_CONST(uint, RS_SPEC_COUNT, 3u);
 
 // A flattened BVH node, 32 bytes, depth-first order: an inner node's first child is the next node.
 //   count == 0: inner node, `first` is the index of the second child.

@@ -144,14 +144,15 @@ struct QuadTrace {
 };
 
 // The traversal's specialization constants (shared/layout.h, RS_SPEC_*) switch the hit filter off only for
-// scenes without a filtered primitive, and the two-level walk only for single-level BVHs: switched off
-// wrongly, the GPU tests of alpha modes and instancing would render these scenes wrong.
+// scenes without a filtered primitive, the two-level walk only for single-level BVHs and the analytic shapes'
+// intersectors only for triangle-only scenes: switched off wrongly, the GPU tests of alpha modes, instancing
+// and analytic shapes would render these scenes wrong.
 TEST(AlphaModes, TraversalSpecializationSwitchesOffOnlyWhatTheSceneDoesNotUse)
 {
     auto spec = [](const PackedScene& p) { return traversal_specialization(p.triangles, p.instancing.instances); };
     Material opaque;
     opaque.cull_back_faces = false;
-    EXPECT_EQ(spec(QuadTrace(opaque).packed), (std::vector<std::uint32_t>{0u, 0u}));
+    EXPECT_EQ(spec(QuadTrace(opaque).packed), (std::vector<std::uint32_t>{0u, 0u, 0u}));
     for (Material::AlphaMode mode : {Material::AlphaMode::mask, Material::AlphaMode::blend}) {
         Material m = opaque;
         m.alpha_mode = mode;
@@ -164,6 +165,12 @@ TEST(AlphaModes, TraversalSpecializationSwitchesOffOnlyWhatTheSceneDoesNotUse)
     const Scene instanced = test::instanced_scene();
     EXPECT_EQ(spec(pack_scene(instanced))[gpu::RS_SPEC_TWO_LEVEL], 1u);
     EXPECT_EQ(spec(pack_scene(instanced, {}, Instancing::never))[gpu::RS_SPEC_TWO_LEVEL], 0u);
+
+    for (std::uint32_t kind : {gpu::RS_PRIMITIVE_SPHERE, gpu::RS_PRIMITIVE_PLANE, gpu::RS_PRIMITIVE_DISK}) {
+        std::vector<gpu::Triangle> prims = QuadTrace(opaque).packed.triangles;
+        prims.back().flags |= kind;
+        EXPECT_EQ(traversal_specialization(prims, 0)[gpu::RS_SPEC_ANALYTIC], 1u) << kind;
+    }
 }
 
 TEST(AlphaModes, CpuTraversalMasksCullsAndBlends)
