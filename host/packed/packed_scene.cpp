@@ -204,6 +204,22 @@ std::vector<std::uint32_t> traversal_specialization(std::span<const gpu::Triangl
     return values;
 }
 
+std::vector<std::uint32_t> integrator_specialization(const PackedScene& scene)
+{
+    std::vector<std::uint32_t> values = traversal_specialization(scene.triangles, scene.instancing.instances);
+    auto any_material = [&](auto&& has) { return std::any_of(scene.materials.begin(), scene.materials.end(), has) ? 1u : 0u; };
+    values[gpu::RS_SPEC_TEXTURES] = scene.textures.records.empty() ? 0u : 1u;
+    values[gpu::RS_SPEC_CLEARCOAT] = any_material([](const gpu::Material& m) { return m.clearcoat.x > 0.0f; });
+    values[gpu::RS_SPEC_VOLUMES] = any_material([](const gpu::Material& m) { return m.volume.w > 0.0f; });
+    values[gpu::RS_SPEC_ENVIRONMENT_MAP] = scene.environment_map.empty() ? 0u : 1u;
+    values[gpu::RS_SPEC_EMITTERS] = scene.emitters.empty() ? 0u : 1u;
+    values[gpu::RS_SPEC_PUNCTUAL] =
+        std::any_of(scene.lights.begin(), scene.lights.end(), [](const gpu::Light& l) { return l.kind.x != gpu::RS_LIGHT_AREA; })
+            ? 1u
+            : 0u;
+    return values;
+}
+
 gpu::FrameParams make_frame_params(const Camera& camera, const PackedScene& packed, std::uint32_t width,
                                    std::uint32_t height, std::uint32_t seed, bool jitter,
                                    const TracingOptions& tracing)

@@ -64,6 +64,11 @@ inline constexpr std::uint32_t path_roulette_start = 5;
 // scene does not use are switched off.
 std::vector<std::uint32_t> traversal_specialization(std::span<const gpu::Triangle> primitives, std::size_t instances);
 
+// The same for an integrator over the whole packed scene: the traversal's values, then the optional stages
+// (textures, clear coats, volumes, an environment map, emitters, punctual lights) switched off where the
+// scene has none (lib/scene_features.glsl).
+std::vector<std::uint32_t> integrator_specialization(const PackedScene& scene);
+
 // The camera and image constants of a render. The image's own aspect ratio (width / height) is used.
 gpu::FrameParams make_frame_params(const Camera& camera, const PackedScene& packed, std::uint32_t width,
                                    std::uint32_t height, std::uint32_t seed, bool jitter,

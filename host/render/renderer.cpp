@@ -62,7 +62,7 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
     std::vector<VkDescriptorType> bindings(gpu::RS_BINDING_COUNT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
     bindings[gpu::RS_BINDING_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     pipeline_ = std::make_unique<ComputePipeline>(context, integrator, bindings, std::uint32_t(sizeof(gpu::DispatchParams)),
-                                                  traversal_specialization(scene.triangles, scene.instancing.instances));
+                                                  integrator_specialization(scene));
     pipeline_->bind_buffer(gpu::RS_BINDING_FRAME, frame_buffer_);
     pipeline_->bind_buffer(gpu::RS_BINDING_NODES, nodes_);
     pipeline_->bind_buffer(gpu::RS_BINDING_TRIANGLES, triangles_);

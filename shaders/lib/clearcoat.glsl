@@ -12,7 +12,7 @@
 // world space, on the side the ray came from.
 vec3 clearcoat_at(inout Material m, Surface unmapped)
 {
-    if (!(m.clearcoat.x > 0.0))
+    if (!rs_clearcoat || !(m.clearcoat.x > 0.0))
         return unmapped.shading_normal;
     uvec4 t = m.clearcoat_textures;
     uint n = uint(texture_records.length());

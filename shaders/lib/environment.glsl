@@ -7,11 +7,12 @@
 #define RAYSTACK_LIB_ENVIRONMENT_GLSL
 
 #include "lib/bindings.glsl"
+#include "lib/scene_features.glsl"
 #include "shared/environment_map.h"
 #include "shared/sampling.h"
 
 bool environment_emits() { return any(greaterThan(frame.environment.rgb, vec3(0.0))); }
-bool environment_has_map() { return frame.path.z > 0u && frame.path.w > 0u; }
+bool environment_has_map() { return rs_environment_map && frame.path.z > 0u && frame.path.w > 0u; }
 
 uint environment_texel_index(vec3 map_direction, out float sin_theta)
 {

@@ -8,6 +8,7 @@
 #define RAYSTACK_LIB_HIT_FILTER_GLSL
 
 #include "lib/bindings.glsl"
+#include "lib/scene_features.glsl"
 #include "lib/texture_sampling.glsl"
 #include "shared/hit_filter.h"
 
@@ -22,7 +23,7 @@ bool hit_exists(Triangle tri, uint primitive, vec3 bary, vec3 origin, vec3 direc
         return true;
     float alpha = materials[tri.material].base_color.a;
     uint t = materials[tri.material].textures.x;
-    if (t < uint(texture_records.length()) && (tri.flags & RS_PRIMITIVE_KIND_MASK) == RS_PRIMITIVE_TRIANGLE) {
+    if (rs_textures && t < uint(texture_records.length()) && (tri.flags & RS_PRIMITIVE_KIND_MASK) == RS_PRIMITIVE_TRIANGLE) {
         TriangleTexcoords tc = texcoords[primitive];
         alpha *= sample_texture(t, tc.t0 * bary.x + tc.t1 * bary.y + tc.t2 * bary.z).a;
     }

@@ -17,6 +17,7 @@
 #define RAYSTACK_LIB_MEDIA_GLSL
 
 #include "lib/bindings.glsl"
+#include "lib/scene_features.glsl"
 
 const uint RS_MEDIUM_STACK_SIZE = 4u;
 
@@ -65,7 +66,7 @@ MediumStack medium_crossed(MediumStack st, uint material, bool front_face)
 // the side the path arrived from) along d: changed only when d goes through a volume's surface.
 MediumStack medium_beyond(MediumStack st, Material m, uint material, bool front_face, vec3 ng, vec3 d)
 {
-    if (is_volume(m) && dot(d, ng) < 0.0)
+    if (rs_volumes && is_volume(m) && dot(d, ng) < 0.0)
         return medium_crossed(st, material, front_face);
     return st;
 }
@@ -74,6 +75,8 @@ MediumStack medium_beyond(MediumStack st, Material m, uint material, bool front_
 // leave the scene). The length is bounded so that a clear channel (sigma_a 0) gives 1, never 0 x inf.
 vec3 medium_transmittance(vec3 absorption, float distance)
 {
+    if (!rs_volumes)
+        return vec3(1.0);
     return exp(-absorption * min(distance, 1e30));
 }
 

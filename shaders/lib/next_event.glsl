@@ -14,6 +14,7 @@
 #include "lib/emitters.glsl"
 #include "lib/environment.glsl"
 #include "lib/lights.glsl"
+#include "lib/media.glsl"
 #include "lib/surface.glsl"
 #include "lib/traverse.glsl"
 #include "shared/bsdf.h"
@@ -36,7 +37,7 @@ struct ScatterPoint {
 vec3 shadow_transmittance(ScatterPoint p, vec3 d, float distance)
 {
     vec3 absorption = dot(d, p.geometric_normal) >= 0.0 ? p.absorption_near : p.absorption_far;
-    return exp(-absorption * min(distance, 1e30));
+    return medium_transmittance(absorption, distance);
 }
 
 // The origin of a ray leaving p along world direction d: moved off the surface to the side d goes to.
@@ -63,7 +64,7 @@ float mis_weight_environment_hit(float bsdf_pdf, vec3 d)
 
 vec3 next_event_emitters(ScatterPoint p, Bsdf b, inout uint rng, inout uint rays)
 {
-    if (frame.options.z == 0u)
+    if (!rs_emitters || frame.options.z == 0u)
         return vec3(0.0);
     vec3 u = vec3(rng_next(rng), rng_next(rng), rng_next(rng));
     EmitterSample e = sample_emitter(u);
@@ -119,6 +120,8 @@ vec3 next_event_environment(ScatterPoint p, Bsdf b, inout uint rng, inout uint r
 vec3 next_event_punctual(ScatterPoint p, Bsdf b, inout uint rays)
 {
     vec3 sum = vec3(0.0);
+    if (!rs_punctual)
+        return sum;
     for (uint i = 0u; i < frame.image.z; ++i) {
         Light light = lights[i];
         if (light.kind.x == RS_LIGHT_AREA) // its emitters are in the emitter table

@@ -6,6 +6,7 @@
 #ifndef RAYSTACK_LIB_TEXTURES_GLSL
 #define RAYSTACK_LIB_TEXTURES_GLSL
 
+#include "lib/scene_features.glsl"
 #include "lib/surface.glsl"
 #include "lib/texture_sampling.glsl"
 #include "shared/classic_terms.h"
@@ -126,6 +127,8 @@ vec3 normal_mapped(Surface s, uint index)
 Material material_at(inout Surface s)
 {
     Material m = materials[s.material];
+    if (!rs_textures)
+        return m;
     uvec4 t = m.textures;
     uint n = uint(texture_records.length());
     if (t.x < n)

@@ -59,7 +59,16 @@ RS_CONST(uint, RS_BVH_STACK_SIZE, 64u);
 RS_CONST(uint, RS_SPEC_TWO_LEVEL, 0u);  // the BVH has a top level over instances (docs/instancing.md)
 RS_CONST(uint, RS_SPEC_HIT_FILTER, 1u); // some primitive is RS_TRIANGLE_HIT_FILTERED
 RS_CONST(uint, RS_SPEC_ANALYTIC, 2u);   // some primitive is not a triangle (RS_PRIMITIVE_KIND_MASK)
-RS_CONST(uint, RS_SPEC_COUNT, 3u);
+// The same for the integrators' optional stages (lib/scene_features.glsl, integrator_specialization): lavapipe
+// runs both sides of a branch under an execution mask, so a stage the scene cannot reach still costs its
+// instructions on every sample unless it is compiled out.
+RS_CONST(uint, RS_SPEC_TEXTURES, 3u);   // some material has a texture
+RS_CONST(uint, RS_SPEC_CLEARCOAT, 4u);  // some material has a clear coat
+RS_CONST(uint, RS_SPEC_VOLUMES, 5u);    // some material is a volume (KHR_materials_volume)
+RS_CONST(uint, RS_SPEC_ENVIRONMENT_MAP, 6u); // the environment is an image, not a constant colour
+RS_CONST(uint, RS_SPEC_EMITTERS, 7u);   // the emitter table is not empty
+RS_CONST(uint, RS_SPEC_PUNCTUAL, 8u);   // some light is a point, spot or directional light
+RS_CONST(uint, RS_SPEC_COUNT, 9u);
 
 // A flattened BVH node, 32 bytes, depth-first order: an inner node's first child is the next node.
 //   count == 0: inner node, `first` is the index of the second child.

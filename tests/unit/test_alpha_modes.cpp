@@ -152,7 +152,8 @@ TEST(AlphaModes, TraversalSpecializationSwitchesOffOnlyWhatTheSceneDoesNotUse)
     auto spec = [](const PackedScene& p) { return traversal_specialization(p.triangles, p.instancing.instances); };
     Material opaque;
     opaque.cull_back_faces = false;
-    EXPECT_EQ(spec(QuadTrace(opaque).packed), (std::vector<std::uint32_t>{0u, 0u, 0u}));
+    for (std::uint32_t id : {gpu::RS_SPEC_TWO_LEVEL, gpu::RS_SPEC_HIT_FILTER, gpu::RS_SPEC_ANALYTIC})
+        EXPECT_EQ(spec(QuadTrace(opaque).packed)[id], 0u) << id;
     for (Material::AlphaMode mode : {Material::AlphaMode::mask, Material::AlphaMode::blend}) {
         Material m = opaque;
         m.alpha_mode = mode;

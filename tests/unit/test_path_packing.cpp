@@ -1,5 +1,6 @@
-// Host-side pieces of the path tracer: the environment map's sampling tables (host/packed/environment_map)
-// and the thin-walled / volume flag of transmissive materials (KHR_materials_volume).
+// Host-side pieces of the path tracer: the environment map's sampling tables (host/packed/environment_map),
+// the thin-walled / volume flag of transmissive materials (KHR_materials_volume) and the stages its kernel
+// keeps for a scene (integrator_specialization).
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -8,8 +9,10 @@
 
 #include "image/image_io.h"
 #include "packed/environment_map.h"
+#include "packed/packed_scene.h"
 #include "scene/gltf_loader.h"
 #include "scene/material.h"
+#include "scene/scene_loader.h"
 #include "support/test_support.h"
 
 namespace rs {
@@ -104,6 +107,36 @@ TEST(PathMaterials, GltfVolumeWithThicknessMarksASolid)
     EXPECT_TRUE(scene.materials[0].volume);
     EXPECT_FALSE(scene.materials[1].volume);
     EXPECT_FALSE(scene.materials[2].volume);
+}
+
+// The integrators' optional stages (lib/scene_features.glsl) stay only where the scene has what they serve.
+// Switched off wrongly, the GPU tests of textures, clear coats, volumes, environment maps, emitters and
+// punctual lights would render those scenes wrong; switched on needlessly, lavapipe pays for them.
+TEST(PathKernel, SpecializationKeepsOnlyTheStagesTheSceneUses)
+{
+    auto spec = [](const char* name) {
+        std::ostringstream warnings;
+        return pack_scene(load_scene(test::source_dir() / "scenes" / name, warnings));
+    };
+    auto stages = [](const PackedScene& p) {
+        std::vector<std::uint32_t> v = integrator_specialization(p);
+        return std::vector<std::uint32_t>(v.begin() + gpu::RS_SPEC_TEXTURES, v.begin() + gpu::RS_SPEC_PUNCTUAL + 1);
+    };
+    //                                 textures clearcoat volumes env-map emitters punctual
+    PackedScene cornell = spec("cornell-box.gltf");
+    EXPECT_EQ(stages(cornell), (std::vector<std::uint32_t>{0, 0, 0, 0, 1, 1})) << "emissive quads and a point light";
+    EXPECT_EQ(stages(spec("whitted-1980.json")), (std::vector<std::uint32_t>{0, 0, 1, 0, 0, 1})) << "a solid glass sphere";
+    EXPECT_EQ(stages(spec("environment-spheres.json"))[gpu::RS_SPEC_ENVIRONMENT_MAP - gpu::RS_SPEC_TEXTURES], 1u);
+
+    PackedScene p = cornell;
+    p.textures.records.emplace_back();
+    p.materials.back().clearcoat.x = 0.5f;
+    p.materials.front().volume.w = 1.0f;
+    EXPECT_EQ(stages(p), (std::vector<std::uint32_t>{1, 1, 1, 0, 1, 1}));
+    // The traversal's own constants come first, as traversal_specialization gives them.
+    std::vector<std::uint32_t> traversal = traversal_specialization(cornell.triangles, cornell.instancing.instances);
+    std::vector<std::uint32_t> all = integrator_specialization(cornell);
+    EXPECT_TRUE(std::equal(traversal.begin(), traversal.begin() + gpu::RS_SPEC_TEXTURES, all.begin()));
 }
 
 } // namespace

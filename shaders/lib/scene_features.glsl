@@ -1,0 +1,18 @@
+// Which optional stages an integrator needs for the scene it renders: specialization constants
+// (shared/layout.h RS_SPEC_*) that the host sets from the packed scene (integrator_specialization,
+// host/packed/packed_scene.h), true by default so that a kernel without them is right for every scene. A
+// stage switched off is removed before the driver compiles the kernel; on lavapipe, which runs both sides of
+// every branch under an execution mask, that is what makes an unused stage free (docs/benchmarks.md).
+#ifndef RAYSTACK_LIB_SCENE_FEATURES_GLSL
+#define RAYSTACK_LIB_SCENE_FEATURES_GLSL
+
+#include "shared/layout.h"
+
+layout(constant_id = RS_SPEC_TEXTURES) const bool rs_textures = true;
+layout(constant_id = RS_SPEC_CLEARCOAT) const bool rs_clearcoat = true;
+layout(constant_id = RS_SPEC_VOLUMES) const bool rs_volumes = true;
+layout(constant_id = RS_SPEC_ENVIRONMENT_MAP) const bool rs_environment_map = true;
+layout(constant_id = RS_SPEC_EMITTERS) const bool rs_emitters = true;
+layout(constant_id = RS_SPEC_PUNCTUAL) const bool rs_punctual = true;
+
+#endif
