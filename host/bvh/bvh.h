@@ -20,7 +20,7 @@ enum class BvhBuilder {
 
 struct BvhBuildOptions {
     int bins = 128;             // SAH bins per axis at the largest nodes; a node of n primitives uses
-                                // clamp(n / 32, min(bins, 16), bins), and nodes of at most 16 an exact sweep
+                                // clamp(n / 32, min(bins, 24), bins), and nodes of at most 16 an exact sweep
     int max_leaf_size = 8;      // a leaf never holds more triangles than this
     float traversal_cost = 1.0f; // SAH cost of visiting an inner node, relative to one triangle test
     float triangle_cost = 1.0f;

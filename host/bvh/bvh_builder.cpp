@@ -9,10 +9,13 @@
 // node on all threads) and the subtrees below them on several threads, each into its own array, spliced
 // together afterwards; the tree is the same as a single-threaded build's.
 //
-// What makes it fast (docs/benchmarks.md, "Then make it fast", has the measurements): one 32-byte record
-// per primitive, partitioned in place, so every pass streams one array; bounds and bin updates as 4-wide
-// SSE vectors; the bin count falls with the node size, and nodes of at most kSweepMax primitives take an
-// exact sweep, which is cheaper there than clearing and sweeping empty bins.
+// What makes it fast (docs/benchmarks.md, "Then make it fast" and "Builder, 2026-12-17 morning", has the
+// measurements): one 32-byte record per primitive, partitioned in place, so every pass streams one array;
+// bounds and bin updates as 4-wide SSE vectors, or 8-wide AVX ones where the CPU has them, on bins laid out
+// one cache line each; the bin count falls with the node size; and subtrees of at most kSweepBelow
+// primitives are built at once from a local copy by exact sweeps over centroids sorted once per axis, which
+// is cheaper there than clearing and sweeping empty bins. Every choice is the same on every path, so the
+// tree does not depend on the CPU or the thread count.
 #include "bvh/bvh.h"
 #include "bvh/full_sweep_builder.h"
 
@@ -37,6 +40,14 @@
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
+#endif
+// The binning loops are compiled a second time for AVX, taken where the CPU has it (checked at run time:
+// the build itself targets plain x86-64). Both give the same bits: min is exact either way.
+#if defined(__SSE2__) && defined(__x86_64__) && defined(__GNUC__)
+#define RS_BVH_AVX 1
+#include <immintrin.h>
+#else
+#define RS_BVH_AVX 0
 #endif
 
 namespace rs {
@@ -64,6 +75,7 @@ inline V4 operator*(V4 a, V4 b) { return {_mm_mul_ps(a.v, b.v)}; }
 inline V4 vmin(V4 a, V4 b) { return {_mm_min_ps(a.v, b.v)}; }
 inline V4 vmax(V4 a, V4 b) { return {_mm_max_ps(a.v, b.v)}; }
 inline V4 xyz(V4 a) { return {_mm_and_ps(a.v, _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1)))}; }
+inline V4 neg(V4 a) { return {_mm_xor_ps(a.v, _mm_set1_ps(-0.0f))}; } // exact, zeros and infinities included
 inline void truncate(V4 a, std::int32_t* out) { _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_cvttps_epi32(a.v)); }
 #else
 struct V4 {
@@ -83,6 +95,7 @@ inline V4 operator*(V4 a, V4 b) { return lanes(a, b, [](float x, float y) { retu
 inline V4 vmin(V4 a, V4 b) { return lanes(a, b, [](float x, float y) { return x < y ? x : y; }); }
 inline V4 vmax(V4 a, V4 b) { return lanes(a, b, [](float x, float y) { return x > y ? x : y; }); }
 inline V4 xyz(V4 a) { return {{a.v[0], a.v[1], a.v[2], 0.0f}}; }
+inline V4 neg(V4 a) { return {{-a.v[0], -a.v[1], -a.v[2], -a.v[3]}}; }
 inline void truncate(V4 a, std::int32_t* out)
 {
     for (int i = 0; i < 4; ++i)
@@ -213,14 +226,9 @@ struct Split {
     std::uint32_t left_count = 0;
 };
 
-// Equal costs (identical or zero-area boxes) prefer the more balanced split, which keeps such trees shallow.
-bool better(double cost, std::uint32_t left_count, std::uint32_t n, const Split& best)
-{
-    if (cost != best.cost)
-        return cost < best.cost;
-    const auto imbalance = [n](std::uint32_t left) { return std::abs(2 * std::int64_t{left} - std::int64_t{n}); };
-    return imbalance(left_count) < imbalance(best.left_count);
-}
+// The choice of split, in both searches (Bins::best_split, build_small): the lowest cost; equal costs
+// (identical or zero-area boxes) prefer the more balanced split, which keeps such trees shallow, and then
+// the first found. Both choose without branches, as the costs compare unpredictably.
 
 // The bins of one node, axis-major: per bin the bounds of its primitives' boxes and of their centroids, and
 // their count. All exact (min, max, integer sums), so binning a node in chunks on several threads and
@@ -228,7 +236,14 @@ bool better(double cost, std::uint32_t left_count, std::uint32_t n, const Split&
 // bounds are unions of the parent's bins. Plain arrays (no initialisers): a set is cleared as far as a
 // node uses it.
 struct Bins {
-    V4 lo[3 * kMaxBins], hi[3 * kMaxBins], centroid_lo[3 * kMaxBins], centroid_hi[3 * kMaxBins];
+    // A bin's four bounds share one cache line: as four separate arrays, each 12 KiB apart, every update's
+    // loads aliased the previous stores modulo 4 KiB and waited for them. The upper bounds are kept
+    // negated, max(x, y) = -min(-x, -y) exactly, so that with AVX one 8-wide min updates a bin's box and
+    // one its centroid bounds (add_avx below).
+    struct Bin {
+        V4 lo, neg_hi, centroid_lo, neg_centroid_hi;
+    };
+    Bin bin[3 * kMaxBins];
     std::uint32_t count[3 * kMaxBins];
 
     void clear(int bins)
@@ -236,8 +251,7 @@ struct Bins {
         for (int a = 0; a < 3; ++a)
             for (int b = 0; b < bins; ++b) {
                 const int k = a * kMaxBins + b;
-                lo[k] = centroid_lo[k] = V4::splat(kInf);
-                hi[k] = centroid_hi[k] = V4::splat(-kInf);
+                bin[k].lo = bin[k].neg_hi = bin[k].centroid_lo = bin[k].neg_centroid_hi = V4::splat(kInf);
                 count[k] = 0;
             }
     }
@@ -249,39 +263,25 @@ struct Bins {
         map.bins_of(c, b);
         for (int a = 0; a < 3; ++a) {
             const int k = a * kMaxBins + b[a];
-            lo[k] = vmin(lo[k], l);
-            hi[k] = vmax(hi[k], h);
-            centroid_lo[k] = vmin(centroid_lo[k], c);
-            centroid_hi[k] = vmax(centroid_hi[k], c);
+            Bin& e = bin[k];
+            e.lo = vmin(e.lo, l);
+            e.neg_hi = vmin(e.neg_hi, neg(h));
+            e.centroid_lo = vmin(e.centroid_lo, c);
+            e.neg_centroid_hi = vmin(e.neg_centroid_hi, neg(c));
             ++count[k];
         }
-    }
-    void add(const PrimRef* refs, std::uint32_t n, const BinMap& map)
-    {
-        for (std::uint32_t i = 0; i < n; ++i)
-            add(refs[i], map);
-    }
-    // Alternate primitives go to `odd`: neighbours in the array usually fall into the same bin, and one set
-    // of bins would chain every update to the previous one through memory.
-    void add_alternating(const PrimRef* refs, std::uint32_t n, const BinMap& map, Bins& odd)
-    {
-        std::uint32_t i = 0;
-        for (; i + 1 < n; i += 2) {
-            add(refs[i], map);
-            odd.add(refs[i + 1], map);
-        }
-        if (i < n)
-            add(refs[i], map);
     }
     void merge(const Bins& other, int bins)
     {
         for (int a = 0; a < 3; ++a)
             for (int b = 0; b < bins; ++b) {
                 const int k = a * kMaxBins + b;
-                lo[k] = vmin(lo[k], other.lo[k]);
-                hi[k] = vmax(hi[k], other.hi[k]);
-                centroid_lo[k] = vmin(centroid_lo[k], other.centroid_lo[k]);
-                centroid_hi[k] = vmax(centroid_hi[k], other.centroid_hi[k]);
+                Bin& e = bin[k];
+                const Bin& o = other.bin[k];
+                e.lo = vmin(e.lo, o.lo);
+                e.neg_hi = vmin(e.neg_hi, o.neg_hi);
+                e.centroid_lo = vmin(e.centroid_lo, o.centroid_lo);
+                e.neg_centroid_hi = vmin(e.neg_centroid_hi, o.neg_centroid_hi);
                 count[k] += other.count[k];
             }
     }
@@ -290,27 +290,29 @@ struct Bins {
     {
         for (int b = first; b < last; ++b) {
             const int k = a * kMaxBins + b;
-            bounds.grow(lo[k], hi[k]);
-            centroids.grow(centroid_lo[k], centroid_hi[k]);
+            bounds.grow(bin[k].lo, neg(bin[k].neg_hi));
+            centroids.grow(bin[k].centroid_lo, neg(bin[k].neg_centroid_hi));
         }
     }
     template <class Area>
     Split best_split(const BinMap& map, std::uint32_t n, Area area) const
     {
         const int bins = map.bins;
-        Split best;
+        double best_cost = std::numeric_limits<double>::infinity();
+        std::int64_t best_imbalance = std::numeric_limits<std::int64_t>::max();
+        int best_axis = -1, best_bin = 0;
+        std::uint32_t best_left = 0;
         std::array<double, kMaxBins> right_area;
         std::array<std::uint32_t, kMaxBins> right_count;
         for (int a = 0; a < 3; ++a) {
             if (!map.active[a])
                 continue;
-            const V4* bl = &lo[a * kMaxBins];
-            const V4* bh = &hi[a * kMaxBins];
+            const Bin* bn = &bin[a * kMaxBins];
             const std::uint32_t* ct = &count[a * kMaxBins];
             Box acc;
             std::uint32_t c = 0;
             for (int i = bins - 1; i > 0; --i) {
-                acc.grow(bl[i], bh[i]);
+                acc.grow(bn[i].lo, neg(bn[i].neg_hi));
                 c += ct[i];
                 right_area[i] = c ? area(acc) : 0.0;
                 right_count[i] = c;
@@ -318,87 +320,40 @@ struct Bins {
             acc = Box{};
             c = 0;
             for (int i = 0; i < bins - 1; ++i) {
-                acc.grow(bl[i], bh[i]);
+                acc.grow(bn[i].lo, neg(bn[i].neg_hi));
                 c += ct[i];
-                if (c == 0 || right_count[i + 1] == 0)
-                    continue;
                 const double cost = area(acc) * c + right_area[i + 1] * right_count[i + 1];
-                if (better(cost, c, n, best))
-                    best = Split{a, i + 1, cost, c};
+                const std::int64_t imbalance = std::abs(2 * std::int64_t{c} - std::int64_t{n});
+                const bool take = (c != 0) & (right_count[i + 1] != 0) & // both sides must hold primitives
+                                  ((cost < best_cost) | ((cost == best_cost) & (imbalance < best_imbalance)));
+                best_cost = take ? cost : best_cost;
+                best_imbalance = take ? imbalance : best_imbalance;
+                best_axis = take ? a : best_axis;
+                best_bin = take ? i + 1 : best_bin;
+                best_left = take ? c : best_left;
             }
         }
+        Split best;
+        if (best_axis >= 0)
+            best = Split{best_axis, best_bin, best_cost, best_left};
         return best;
     }
 };
 
-// Nodes of at most kSweepBelow primitives are split by a full sweep over the sorted centroids instead of by
-// bins: exact SAH costs less there than clearing and sweeping 3 x 16 bins, and most nodes of a tree are
-// that small. kSweepMax is the capacity of the sweep's arrays (on the stack).
-constexpr std::uint32_t kSweepMax = 64;
+// Nodes of at most kSweepBelow primitives, and everything below them, are built by build_small: an exact SAH
+// sweep over the sorted centroids instead of bins, which costs less there than clearing and sweeping 3 x 16
+// bins, and most nodes of a tree are that small.
 constexpr std::uint32_t kSweepBelow = 16;
-static_assert(kSweepBelow <= kSweepMax);
 
 // Bins for a node of n primitives. The large nodes near the root dominate the SAH cost, and there a bin
 // boundary misplaced by 1/bins of the extent costs most (a city's streets fall between 32 bins); their
 // binning pass costs the same for any bin count, so they get many. Small nodes get fewer, which saves the
-// clearing and sweeping of bins that would mostly stay empty (measured: docs/benchmarks.md).
+// clearing and sweeping of bins that would mostly stay empty (measured: docs/benchmarks.md), but not
+// below 24: with 16, a 1M soup of large random triangles came out 5.2% above the full sweep's SAH cost
+// (4.1% with 24; the binned centroid range of a node of large triangles is coarse).
 int bins_for(std::uint32_t n, int bins)
 {
-    return std::clamp(int(n / 32), std::min(bins, 16), bins);
-}
-
-// Exact SAH sweep (MacDonald and Booth 1990) along each axis. On success, order receives the winning axis'
-// sorted order (positions relative to refs), whose first split.left_count entries go left.
-template <class Area>
-Split find_sweep_split(const PrimRef* refs, std::uint32_t n, std::array<std::uint32_t, kSweepMax>& order, Area area)
-{
-    alignas(16) float centroid[kSweepMax][4];
-    for (std::uint32_t i = 0; i < n; ++i)
-        refs[i].centroid().store(centroid[i]);
-    std::array<std::array<std::uint32_t, kSweepMax>, 3> sorted;
-    std::array<double, kSweepMax> right_area;
-    // The choice is made without branches (the costs compare unpredictably); ties go to the more balanced
-    // split, as better() decides.
-    double best_cost = std::numeric_limits<double>::infinity();
-    std::int64_t best_imbalance = std::numeric_limits<std::int64_t>::max();
-    int best_axis = -1;
-    std::uint32_t best_left = 0;
-    for (int a = 0; a < 3; ++a) {
-        std::uint32_t* s = sorted[a].data();
-        float key[kSweepMax];
-        for (std::uint32_t i = 0; i < n; ++i) { // insertion sort: n is tiny
-            const float k = centroid[i][a];
-            std::uint32_t j = i;
-            for (; j > 0 && key[j - 1] > k; --j) {
-                key[j] = key[j - 1];
-                s[j] = s[j - 1];
-            }
-            key[j] = k;
-            s[j] = i;
-        }
-        Box acc;
-        for (std::uint32_t i = n - 1; i > 0; --i) {
-            acc.grow(refs[s[i]].vlo(), refs[s[i]].vhi());
-            right_area[i] = area(acc);
-        }
-        acc = Box{};
-        for (std::uint32_t i = 0; i + 1 < n; ++i) {
-            acc.grow(refs[s[i]].vlo(), refs[s[i]].vhi());
-            const double cost = area(acc) * (i + 1) + right_area[i + 1] * (n - i - 1);
-            const std::int64_t imbalance = std::abs(2 * std::int64_t{i + 1} - std::int64_t{n});
-            const bool take = (cost < best_cost) | ((cost == best_cost) & (imbalance < best_imbalance));
-            best_cost = take ? cost : best_cost;
-            best_imbalance = take ? imbalance : best_imbalance;
-            best_axis = take ? a : best_axis;
-            best_left = take ? i + 1 : best_left;
-        }
-    }
-    Split best;
-    if (best_axis >= 0) {
-        best = Split{best_axis, int(best_left), best_cost, best_left};
-        order = sorted[best_axis];
-    }
-    return best;
+    return std::clamp(int(n / 32), std::min(bins, 24), bins);
 }
 
 void add_to(Task& t, const PrimRef& r)
@@ -408,31 +363,124 @@ void add_to(Task& t, const PrimRef& r)
     t.centroids.grow(c, c);
 }
 
+#if RS_BVH_AVX
+bool has_avx()
+{
+    static const bool avx = __builtin_cpu_supports("avx");
+    return avx;
+}
+
+// Bins::add with 8-wide vectors: a bin's (lo, -hi) and (centroid lo, -centroid hi) are 32 bytes each, so
+// one min per axis updates each (the arithmetic is Bins::add's, and no FMA is enabled, so the bits agree).
+__attribute__((target("avx"))) inline void add_avx(Bins& bins, const PrimRef& r, const BinMap& map)
+{
+    const __m128 l = r.vlo().v, h = r.vhi().v;
+    const __m128 half = _mm_set1_ps(0.5f), sign = _mm_set1_ps(-0.0f);
+    const __m128 c = _mm_add_ps(_mm_mul_ps(l, half), _mm_mul_ps(h, half)); // PrimRef::centroid
+    const __m256 box = _mm256_insertf128_ps(_mm256_castps128_ps256(l), _mm_xor_ps(h, sign), 1);
+    const __m256 centroid = _mm256_insertf128_ps(_mm256_castps128_ps256(c), _mm_xor_ps(c, sign), 1);
+    alignas(16) std::int32_t b[4];
+    map.bins_of(V4{c}, b);
+    for (int a = 0; a < 3; ++a) {
+        const int k = a * kMaxBins + b[a];
+        float* e = reinterpret_cast<float*>(&bins.bin[k]);
+        _mm256_storeu_ps(e, _mm256_min_ps(_mm256_loadu_ps(e), box));
+        _mm256_storeu_ps(e + 8, _mm256_min_ps(_mm256_loadu_ps(e + 8), centroid));
+        ++bins.count[k];
+    }
+}
+
+__attribute__((target("avx"))) void add_range_avx(Bins& bins, const PrimRef* refs, std::uint32_t n, const BinMap& map)
+{
+    for (std::uint32_t i = 0; i < n; ++i)
+        add_avx(bins, refs[i], map);
+}
+
+__attribute__((target("avx"))) void add_alternating_avx(Bins& even, Bins& odd, const PrimRef* refs, std::uint32_t n,
+                                                        const BinMap& map)
+{
+    std::uint32_t i = 0;
+    for (; i + 1 < n; i += 2) {
+        add_avx(even, refs[i], map);
+        add_avx(odd, refs[i + 1], map);
+    }
+    if (i < n)
+        add_avx(even, refs[i], map);
+}
+#endif
+
+void add_range(Bins& bins, const PrimRef* refs, std::uint32_t n, const BinMap& map)
+{
+#if RS_BVH_AVX
+    if (has_avx())
+        return add_range_avx(bins, refs, n, map);
+#endif
+    for (std::uint32_t i = 0; i < n; ++i)
+        bins.add(refs[i], map);
+}
+
+// Alternate primitives go to `odd`: neighbours in the array usually fall into the same bin, and one set of
+// bins would chain every update to the previous one through memory.
+void add_alternating(Bins& even, Bins& odd, const PrimRef* refs, std::uint32_t n, const BinMap& map)
+{
+#if RS_BVH_AVX
+    if (has_avx())
+        return add_alternating_avx(even, odd, refs, n, map);
+#endif
+    std::uint32_t i = 0;
+    for (; i + 1 < n; i += 2) {
+        even.add(refs[i], map);
+        odd.add(refs[i + 1], map);
+    }
+    if (i < n)
+        even.add(refs[i], map);
+}
+
 // Partitions refs[begin, end) in place by the bin of each centroid along `axis` (below `bin`: left), and
-// bins each primitive into its side's bins on the way (null: that side is not binned here).
+// bins each primitive into its side's bins on the way (null: that side is not binned here). Add is
+// Bins::add or add_avx; the AVX copy below differs only in that.
+#define RS_PARTITION_AND_BIN(add)                                                                       \
+    auto goes_left = [&](const PrimRef& r) {                                                           \
+        alignas(16) std::int32_t b[4];                                                                 \
+        map.bins_of(r.centroid(), b);                                                                  \
+        return b[axis] < bin;                                                                          \
+    };                                                                                                 \
+    std::uint32_t i = begin;                                                                           \
+    std::uint32_t j = end;                                                                             \
+    for (;;) {                                                                                         \
+        for (; i < j && goes_left(refs[i]); ++i)                                                       \
+            if (left_bins)                                                                             \
+                add(*left_bins, refs[i], left_map);                                                    \
+        for (; i < j && !goes_left(refs[j - 1]); --j)                                                  \
+            if (right_bins)                                                                            \
+                add(*right_bins, refs[j - 1], right_map);                                              \
+        if (i >= j)                                                                                    \
+            break;                                                                                     \
+        std::swap(refs[i], refs[j - 1]); /* now refs[i] goes left and refs[j - 1] right: the loops take them */ \
+    }                                                                                                  \
+    return i;
+
+#if RS_BVH_AVX
+__attribute__((target("avx"))) std::uint32_t partition_and_bin_avx(PrimRef* refs, std::uint32_t begin, std::uint32_t end,
+                                                                   const BinMap& map, int axis, int bin, Bins* left_bins,
+                                                                   const BinMap& left_map, Bins* right_bins,
+                                                                   const BinMap& right_map)
+{
+    RS_PARTITION_AND_BIN(add_avx)
+}
+#endif
+
 std::uint32_t partition_and_bin(PrimRef* refs, std::uint32_t begin, std::uint32_t end, const BinMap& map, int axis, int bin,
                                 Bins* left_bins, const BinMap& left_map, Bins* right_bins, const BinMap& right_map)
 {
-    auto goes_left = [&](const PrimRef& r) {
-        alignas(16) std::int32_t b[4];
-        map.bins_of(r.centroid(), b);
-        return b[axis] < bin;
-    };
-    std::uint32_t i = begin;
-    std::uint32_t j = end;
-    for (;;) {
-        for (; i < j && goes_left(refs[i]); ++i)
-            if (left_bins)
-                left_bins->add(refs[i], left_map);
-        for (; i < j && !goes_left(refs[j - 1]); --j)
-            if (right_bins)
-                right_bins->add(refs[j - 1], right_map);
-        if (i >= j)
-            break;
-        std::swap(refs[i], refs[j - 1]); // now refs[i] goes left and refs[j - 1] right; the loops take them
-    }
-    return i;
+#if RS_BVH_AVX
+    if (has_avx())
+        return partition_and_bin_avx(refs, begin, end, map, axis, bin, left_bins, left_map, right_bins, right_map);
+#endif
+    const auto add = [](Bins& bins, const PrimRef& r, const BinMap& m) { bins.add(r, m); };
+    RS_PARTITION_AND_BIN(add)
 }
+#undef RS_PARTITION_AND_BIN
 
 void bound_range(const PrimRef* refs, Task& t)
 {
@@ -463,16 +511,17 @@ std::uint32_t levels_needed(std::uint32_t n, std::uint32_t max_leaf)
     return ceil_log2((std::uint64_t{n} + max_leaf - 1) / max_leaf);
 }
 
-// A fixed set of helper threads for one build. run(count, job) calls job(i) for every i in [0, count) on
-// the helpers and the calling thread and returns when all calls are done; which thread takes which i does
-// not matter to the result.
+// A fixed set of helper threads for one build. run(count, job) calls job(i, worker) for every i in [0, count)
+// on the helpers and the calling thread and returns when all calls are done; worker (< size(), 0 for the
+// caller) names the thread, so that a job can keep scratch memory per thread. Which thread takes which i
+// does not matter to the result.
 class ThreadPool {
 public:
     explicit ThreadPool(unsigned threads)
     {
         try {
             for (unsigned t = 1; t < threads; ++t)
-                helpers_.emplace_back([this] { serve(); });
+                helpers_.emplace_back([this, t] { serve(t); });
         } catch (const std::system_error&) {
             // Fewer threads than asked for: the ones running, the caller included, share all the work.
         }
@@ -489,7 +538,7 @@ public:
     }
     unsigned size() const { return unsigned(helpers_.size()) + 1; }
 
-    void run(std::uint32_t count, const std::function<void(std::uint32_t)>& job)
+    void run(std::uint32_t count, const std::function<void(std::uint32_t, unsigned)>& job)
     {
         {
             std::lock_guard<std::mutex> lock(mutex_);
@@ -500,19 +549,19 @@ public:
             ++generation_;
         }
         wake_.notify_all();
-        work(job, count);
+        work(job, count, 0);
         std::unique_lock<std::mutex> lock(mutex_);
         done_.wait(lock, [this] { return working_ == 0; });
         job_ = nullptr;
     }
 
 private:
-    void work(const std::function<void(std::uint32_t)>& job, std::uint32_t count)
+    void work(const std::function<void(std::uint32_t, unsigned)>& job, std::uint32_t count, unsigned worker)
     {
         for (std::uint32_t i; (i = next_.fetch_add(1)) < count;)
-            job(i);
+            job(i, worker);
     }
-    void serve()
+    void serve(unsigned worker)
     {
         std::uint64_t seen = 0;
         for (;;) {
@@ -521,10 +570,10 @@ private:
             if (stop_)
                 return;
             seen = generation_;
-            const std::function<void(std::uint32_t)>* job = job_;
+            const std::function<void(std::uint32_t, unsigned)>* job = job_;
             const std::uint32_t count = count_;
             lock.unlock();
-            work(*job, count);
+            work(*job, count, worker);
             lock.lock();
             if (--working_ == 0)
                 done_.notify_one();
@@ -534,7 +583,7 @@ private:
     std::vector<std::thread> helpers_;
     std::mutex mutex_;
     std::condition_variable wake_, done_;
-    const std::function<void(std::uint32_t)>* job_ = nullptr;
+    const std::function<void(std::uint32_t, unsigned)>* job_ = nullptr;
     std::uint32_t count_ = 0;
     std::atomic<std::uint32_t> next_{0};
     unsigned working_ = 0;
@@ -565,10 +614,10 @@ void bin_node(const PrimRef* refs, std::uint32_t n, const BinMap& map, Bins& bin
     if (!pool || n < kParallelBinMin) {
         bins.clear(map.bins);
         if (n < 256) {
-            bins.add(refs, n, map);
+            add_range(bins, refs, n, map);
         } else {
             odd.clear(map.bins);
-            bins.add_alternating(refs, n, map, odd);
+            add_alternating(bins, odd, refs, n, map);
             bins.merge(odd, map.bins);
         }
         return;
@@ -577,36 +626,220 @@ void bin_node(const PrimRef* refs, std::uint32_t n, const BinMap& map, Bins& bin
     while (partial.size() < chunks)
         partial.push_back(std::make_unique<Bins>());
     const std::uint32_t step = (n + chunks - 1) / chunks;
-    pool->run(chunks, [&](std::uint32_t c) {
+    pool->run(chunks, [&](std::uint32_t c, unsigned) {
         const std::uint32_t begin = std::min(n, c * step), end = std::min(n, begin + step);
         partial[c]->clear(map.bins);
-        partial[c]->add(refs + begin, end - begin, map);
+        add_range(*partial[c], refs + begin, end - begin, map);
     });
     bins.clear(map.bins);
     for (std::uint32_t c = 0; c < chunks; ++c)
         bins.merge(*partial[c], map.bins);
 }
 
-// Builds the subtree of `root` into nodes (indices relative to nodes' start). With `deferred` given, tasks
-// of at most defer_size primitives become placeholder nodes recorded there instead of being expanded; with
-// `pool` given, large nodes are binned on its threads.
-void build_subtree(PrimRef* refs, const Task& root, const Settings& settings, std::vector<gpu::BvhNode>& nodes,
-                   std::uint32_t defer_size, std::vector<Deferred>* deferred, ThreadPool* pool)
+// The order of keys[0, n) by value, ties by position (a stable sort), as positions: order[r] is the position
+// of the r-th smallest. Each key's rank is the number of keys before it in that order, counted without
+// branches (the comparisons of a sort of a few centroids are unpredictable); keys holds kSweepBelow floats.
+void rank_sort(const float* keys, std::uint32_t n, std::uint8_t* order)
 {
-    const std::uint32_t max_leaf = settings.max_leaf;
+    alignas(16) std::int32_t rank[kSweepBelow];
+#if defined(__SSE2__)
+    constexpr std::uint32_t kChunks = kSweepBelow / 4;
+    const std::uint32_t chunks = (n + 3) / 4;
+    __m128 key[kChunks];
+    __m128i position[kChunks], count[kChunks];
+    for (std::uint32_t c = 0; c < chunks; ++c) {
+        key[c] = _mm_load_ps(keys + 4 * c);
+        position[c] = _mm_setr_epi32(int(4 * c), int(4 * c + 1), int(4 * c + 2), int(4 * c + 3));
+        count[c] = _mm_setzero_si128();
+    }
+    for (std::uint32_t j = 0; j < n; ++j) {
+        const __m128 kj = _mm_set1_ps(keys[j]);
+        const __m128i pj = _mm_set1_epi32(int(j));
+        for (std::uint32_t c = 0; c < chunks; ++c) {
+            // key j comes before key i: smaller, or equal and earlier. A true lane is -1, so subtract it.
+            const __m128 earlier = _mm_castsi128_ps(_mm_cmpgt_epi32(position[c], pj));
+            const __m128 before = _mm_or_ps(_mm_cmplt_ps(kj, key[c]), _mm_and_ps(_mm_cmpeq_ps(kj, key[c]), earlier));
+            count[c] = _mm_sub_epi32(count[c], _mm_castps_si128(before));
+        }
+    }
+    for (std::uint32_t c = 0; c < chunks; ++c)
+        _mm_store_si128(reinterpret_cast<__m128i*>(rank + 4 * c), count[c]);
+#else
+    for (std::uint32_t i = 0; i < n; ++i) {
+        rank[i] = 0;
+        for (std::uint32_t j = 0; j < n; ++j)
+            rank[i] += (keys[j] < keys[i]) | ((keys[j] == keys[i]) & (j < i));
+    }
+#endif
+    for (std::uint32_t i = 0; i < n; ++i)
+        order[rank[i]] = std::uint8_t(i);
+}
+
+// Builds the subtree of a node of at most kSweepBelow primitives whose node is already nodes[root_index]: every
+// node by an exact SAH sweep (MacDonald and Booth 1990) over its centroids sorted along each axis, with the
+// same leaf, depth and tie rules as build_subtree's. The primitives are copied into a local array and sorted
+// along the three axes once; a split partitions the other two orders stably, so that every node below finds
+// its members sorted (as the full-sweep builder does). Each leaf writes its primitives back into its slots.
+template <class Area>
+void build_small(PrimRef* refs, const Task& root, std::uint32_t root_index, const Settings& settings,
+                 std::vector<gpu::BvhNode>& nodes, Area area_of)
+{
+    const std::uint32_t n = root.end - root.begin;
+    PrimRef local[kSweepBelow];
+    std::copy_n(refs + root.begin, n, local);
+    alignas(16) float key[3][kSweepBelow];
+    for (std::uint32_t i = 0; i < n; ++i) {
+        alignas(16) float c[4];
+        local[i].centroid().store(c);
+        key[0][i] = c[0], key[1][i] = c[1], key[2][i] = c[2];
+    }
+    for (int a = 0; a < 3; ++a)
+        for (std::uint32_t i = n; i < kSweepBelow; ++i)
+            key[a][i] = kInf; // never compared with a real key (rank_sort looks at keys [0, n) only)
+    std::uint8_t order[3][kSweepBelow];
+    for (int a = 0; a < 3; ++a)
+        rank_sort(key[a], n, order[a]);
+
+    struct Item {
+        Box bounds;
+        std::uint32_t begin, end; // positions in every order[a] (and, for leaves, slots after root.begin)
+        std::uint32_t depth;
+        std::uint32_t parent;     // node whose `first` must point here (second children only)
+    };
+    // Depth first, the second child pushed below the first: at most one pending item per level, plus one.
+    Item stack[kSweepBelow + 1];
+    std::uint32_t top = 0;
+    stack[top++] = Item{root.bounds, 0, n, root.depth, kNoParent};
+    bool first = true;
+    while (top > 0) {
+        const Item item = stack[--top];
+        std::uint32_t index = root_index;
+        if (!first) {
+            index = std::uint32_t(nodes.size());
+            nodes.push_back(gpu::BvhNode{item.bounds.lo3(), 0u, item.bounds.hi3(), 0u});
+            if (item.parent != kNoParent)
+                nodes[item.parent].first = index;
+        }
+        first = false;
+        const std::uint32_t b = item.begin, m = item.end - item.begin;
+        auto make_leaf = [&] {
+            nodes[index].first = root.begin + b;
+            nodes[index].count = m;
+            for (std::uint32_t i = 0; i < m; ++i)
+                refs[root.begin + b + i] = local[order[0][b + i]];
+        };
+        if (m == 1 || item.depth >= settings.max_depth) { // the depth rule guarantees m <= max_leaf here
+            make_leaf();
+            continue;
+        }
+
+        // The sweep, choosing as Bins::best_split does.
+        double best_cost = std::numeric_limits<double>::infinity();
+        std::int64_t best_imbalance = std::numeric_limits<std::int64_t>::max();
+        int best_axis = -1;
+        std::uint32_t best_left = 0;
+        double right_area[kSweepBelow];
+        for (int a = 0; a < 3; ++a) {
+            const std::uint8_t* o = order[a] + b;
+            Box acc;
+            for (std::uint32_t i = m - 1; i > 0; --i) {
+                acc.grow(local[o[i]].vlo(), local[o[i]].vhi());
+                right_area[i] = area_of(acc);
+            }
+            acc = Box{};
+            for (std::uint32_t i = 0; i + 1 < m; ++i) {
+                acc.grow(local[o[i]].vlo(), local[o[i]].vhi());
+                const double cost = area_of(acc) * (i + 1) + right_area[i + 1] * (m - i - 1);
+                const std::int64_t imbalance = std::abs(2 * std::int64_t{i + 1} - std::int64_t{m});
+                const bool take = (cost < best_cost) | ((cost == best_cost) & (imbalance < best_imbalance));
+                best_cost = take ? cost : best_cost;
+                best_imbalance = take ? imbalance : best_imbalance;
+                best_axis = take ? a : best_axis;
+                best_left = take ? i + 1 : best_left;
+            }
+        }
+        if (m <= settings.max_leaf) {
+            // Leaf versus split, both in units of area(node) x cost (MacDonald and Booth 1990).
+            const double node_area = area(item.bounds);
+            const double leaf = settings.triangle_cost * m * node_area;
+            const double inner = settings.traversal_cost * node_area + settings.triangle_cost * best_cost;
+            if (best_axis < 0 || leaf <= inner) {
+                make_leaf();
+                continue;
+            }
+        }
+        int axis = best_axis;
+        std::uint32_t left = best_left;
+        if (axis < 0 || item.depth + 1 + levels_needed(std::max(left, m - left), settings.max_leaf) > settings.max_depth) {
+            // Object median on the longest centroid axis; with all centroids equal any halving is as good.
+            float extent[3];
+            for (int a = 0; a < 3; ++a)
+                extent[a] = key[a][order[a][item.end - 1]] - key[a][order[a][b]];
+            axis = extent[0] >= extent[1] ? (extent[0] >= extent[2] ? 0 : 2) : (extent[1] >= extent[2] ? 1 : 2);
+            left = m / 2;
+        }
+        // The other two orders, partitioned stably: the left child's members first.
+        bool goes_left[kSweepBelow];
+        for (std::uint32_t i = 0; i < m; ++i)
+            goes_left[order[axis][b + i]] = i < left;
+        for (int a = 0; a < 3; ++a) {
+            if (a == axis)
+                continue;
+            std::uint8_t* o = order[a] + b;
+            std::uint8_t rights[kSweepBelow];
+            std::uint32_t l = 0, r = 0;
+            for (std::uint32_t i = 0; i < m; ++i) {
+                const std::uint8_t p = o[i];
+                o[l] = p;           // written in place: l <= i, so o[i + 1...] is still unread
+                rights[r] = p;
+                l += goes_left[p];
+                r += !goes_left[p];
+            }
+            std::copy_n(rights, r, o + l);
+        }
+        Item lo_item{Box{}, b, b + left, item.depth + 1, kNoParent};
+        Item hi_item{Box{}, b + left, item.end, item.depth + 1, index};
+        for (std::uint32_t i = 0; i < m; ++i) {
+            const PrimRef& r = local[order[axis][b + i]];
+            (i < left ? lo_item : hi_item).bounds.grow(r.vlo(), r.vhi());
+        }
+        stack[top++] = hi_item;
+        stack[top++] = lo_item; // popped next, so it becomes node index + 1
+    }
+}
+
+// The bins build_subtree works in, kept from one call to the next on the same thread: a fresh set is 52 KiB
+// of new pages to fault in, which cost more than building a small subtree.
+struct Scratch {
     // Bin slots: a task's bins live in the slot of its place on the stack. A node's children are pushed at
     // its own place (the second child) and the one above (the first), and the node's own bins are no
     // longer needed once the children's bounds are taken from them, so the children can be binned into
     // those two slots while the node is partitioned: one pass over the primitives per level instead of two.
     std::vector<std::unique_ptr<Bins>> slots;
-    auto slot = [&](std::size_t i) -> Bins& {
+    std::unique_ptr<Bins> odd_bins{new Bins};
+    std::vector<std::unique_ptr<Bins>> partial; // bin_node's, one per thread
+    std::vector<Task> stack;
+
+    Bins& slot(std::size_t i)
+    {
         while (slots.size() <= i)
             slots.push_back(std::unique_ptr<Bins>(new Bins)); // not value-initialised: cleared as used
         return *slots[i];
-    };
-    std::unique_ptr<Bins> odd_bins(new Bins);
-    std::vector<std::unique_ptr<Bins>> partial;
-    std::vector<Task> stack;
+    }
+};
+
+// Builds the subtree of `root` into nodes (indices relative to nodes' start). With `deferred` given, tasks
+// of at most defer_size primitives become placeholder nodes recorded there instead of being expanded; with
+// `pool` given, large nodes are binned on its threads.
+void build_subtree(PrimRef* refs, const Task& root, const Settings& settings, std::vector<gpu::BvhNode>& nodes,
+                   std::uint32_t defer_size, std::vector<Deferred>* deferred, ThreadPool* pool, Scratch& scratch)
+{
+    const std::uint32_t max_leaf = settings.max_leaf;
+    auto slot = [&](std::size_t i) -> Bins& { return scratch.slot(i); };
+    Bins* const odd_bins = scratch.odd_bins.get();
+    std::vector<std::unique_ptr<Bins>>& partial = scratch.partial;
+    std::vector<Task>& stack = scratch.stack;
+    stack.clear();
     stack.push_back(root);
     stack.back().binned = false;
     while (!stack.empty()) {
@@ -636,19 +869,19 @@ void build_subtree(PrimRef* refs, const Task& root, const Settings& settings, st
             continue;
         }
 
-        const bool sweep = n <= kSweepBelow;
-        if (!sweep && !task.binned)
-            task.map = BinMap(task.centroids, bins_for(n, settings.bins));
-        const BinMap& map = task.map; // the sweep needs none
-        std::array<std::uint32_t, kSweepMax> sweep_order;
-        Split split;
-        if (sweep) {
+        if (n <= kSweepBelow) {
             // Float areas unless the node is large enough for their products to approach float's range.
             if (area(task.bounds) < 1e30)
-                split = find_sweep_split(refs + task.begin, n, sweep_order, [](const Box& b) { return double(area_float(b)); });
+                build_small(refs, task, index, settings, nodes, [](const Box& b) { return double(area_float(b)); });
             else
-                split = find_sweep_split(refs + task.begin, n, sweep_order, [](const Box& b) { return area(b); });
-        } else if (map.any_active()) {
+                build_small(refs, task, index, settings, nodes, [](const Box& b) { return area(b); });
+            continue;
+        }
+        if (!task.binned)
+            task.map = BinMap(task.centroids, bins_for(n, settings.bins));
+        const BinMap& map = task.map;
+        Split split;
+        if (map.any_active()) {
             Bins& bins = slot(place);
             if (!task.binned)
                 bin_node(refs + task.begin, n, map, bins, *odd_bins, pool, partial);
@@ -676,16 +909,7 @@ void build_subtree(PrimRef* refs, const Task& root, const Settings& settings, st
             const std::uint32_t larger = std::max(split.left_count, n - split.left_count);
             use_sah = task.depth + 1 + levels_needed(larger, max_leaf) <= settings.max_depth;
         }
-        if (use_sah && sweep) {
-            std::array<PrimRef, kSweepMax> sorted;
-            for (std::uint32_t i = 0; i < n; ++i)
-                sorted[i] = refs[task.begin + sweep_order[i]];
-            std::copy_n(sorted.begin(), n, refs + task.begin);
-            left.end = task.begin + split.left_count;
-            right.begin = left.end;
-            bound_range(refs, left);
-            bound_range(refs, right);
-        } else if (use_sah) {
+        if (use_sah) {
             const int axis = split.axis;
             const int bin = split.bin;
             const Bins& own = slot(place);
@@ -734,7 +958,8 @@ void build_subtree(PrimRef* refs, const Task& root, const Settings& settings, st
 
 // Builds the deferred subtrees on the pool's threads, largest first. They own disjoint ranges of refs, so
 // they partition it concurrently without locks; the result does not depend on the thread count or scheduling.
-void build_deferred(PrimRef* refs, const Settings& settings, std::vector<Deferred>& deferred, ThreadPool& pool)
+void build_deferred(PrimRef* refs, const Settings& settings, std::vector<Deferred>& deferred, ThreadPool& pool,
+                    std::vector<Scratch>& scratch)
 {
     std::vector<std::uint32_t> by_size(deferred.size());
     for (std::uint32_t i = 0; i < by_size.size(); ++i)
@@ -744,10 +969,10 @@ void build_deferred(PrimRef* refs, const Settings& settings, std::vector<Deferre
         const std::uint32_t nb = deferred[b].task.end - deferred[b].task.begin;
         return na != nb ? na > nb : a < b;
     });
-    pool.run(std::uint32_t(by_size.size()), [&](std::uint32_t k) {
+    pool.run(std::uint32_t(by_size.size()), [&](std::uint32_t k, unsigned worker) {
         Deferred& d = deferred[by_size[k]];
         d.nodes.reserve(d.task.end - d.task.begin);
-        build_subtree(refs, d.task, settings, d.nodes, 0, nullptr, nullptr);
+        build_subtree(refs, d.task, settings, d.nodes, 0, nullptr, nullptr, scratch[worker]);
     });
 }
 
@@ -807,8 +1032,24 @@ std::vector<PrimitiveBox> triangle_boxes(std::span<const glm::vec3> positions)
 
 namespace {
 
-// Both overloads: box_of(t, lo, hi) bounds primitive t and says whether the bounds are finite. The records are
-// made in the same pass, so a triangle mesh is read once and no array of boxes is written.
+// A vec3 as a V4 with lane 3 = 0.
+V4 load3(const glm::vec3& v)
+{
+    alignas(16) float f[4] = {v.x, v.y, v.z, 0.0f};
+    return V4::load(f);
+}
+
+// Whether lanes 0-2 of each of a, b, c (lane 3 = 0) are finite: x * 0 is 0 for finite x, NaN otherwise.
+bool finite3(V4 a, V4 b, V4 c)
+{
+    const V4 zero = V4::splat(0.0f);
+    alignas(16) float f[4];
+    (a * zero + b * zero + c * zero).store(f);
+    return f[0] == 0.0f && f[1] == 0.0f && f[2] == 0.0f;
+}
+
+// Both overloads: box_of(t, lo, hi) bounds primitive t (lane 3 = 0) and says whether the bounds are finite.
+// The records are made in the same pass, so a triangle mesh is read once and no array of boxes is written.
 template <class BoxOf>
 Bvh build_binned(std::size_t count, BoxOf box_of, const BvhBuildOptions& options)
 {
@@ -824,14 +1065,14 @@ Bvh build_binned(std::size_t count, BoxOf box_of, const BvhBuildOptions& options
     refs.reserve(count);
     Task root{Box{}, Box{}, 0, 0, 1, kNoParent};
     for (std::size_t t = 0; t < count; ++t) {
-        glm::vec3 lo, hi;
+        V4 lo, hi;
         if (!box_of(t, lo, hi))
             continue;
         PrimRef r;
         const auto id = std::uint32_t(t);
-        r.lo[0] = lo.x, r.lo[1] = lo.y, r.lo[2] = lo.z;
+        lo.store(r.lo);
         std::memcpy(&r.lo[3], &id, sizeof(id));
-        r.hi[0] = hi.x, r.hi[1] = hi.y, r.hi[2] = hi.z, r.hi[3] = 0.0f;
+        hi.store(r.hi);
         add_to(root, r);
         refs.push_back(r);
     }
@@ -854,12 +1095,14 @@ Bvh build_binned(std::size_t count, BoxOf box_of, const BvhBuildOptions& options
         std::vector<gpu::BvhNode> top;
         std::vector<Deferred> deferred;
         ThreadPool pool(settings.threads);
-        build_subtree(refs.data(), root, settings, top, n / 32, &deferred, &pool);
-        build_deferred(refs.data(), settings, deferred, pool);
+        std::vector<Scratch> scratch(pool.size()); // per thread; the top levels use the caller's
+        build_subtree(refs.data(), root, settings, top, n / 32, &deferred, &pool, scratch[0]);
+        build_deferred(refs.data(), settings, deferred, pool, scratch);
         bvh.nodes = splice(top, deferred);
     } else {
         bvh.nodes.reserve(n);
-        build_subtree(refs.data(), root, settings, bvh.nodes, 0, nullptr, nullptr);
+        Scratch scratch;
+        build_subtree(refs.data(), root, settings, bvh.nodes, 0, nullptr, nullptr, scratch);
     }
 
     bvh.prim_order.resize(refs.size());
@@ -876,15 +1119,17 @@ Bvh build_bvh(std::span<const glm::vec3> positions, const BvhBuildOptions& optio
         const std::vector<PrimitiveBox> boxes = triangle_boxes(positions);
         return build_bvh_full_sweep(boxes, options);
     }
-    // The bounds of triangle_boxes: glm::min and max can drop a NaN, so the check comes first.
-    return build_binned(positions.size() / 3, [&](std::size_t t, glm::vec3& lo, glm::vec3& hi) {
-        const glm::vec3& a = positions[3 * t];
-        const glm::vec3& b = positions[3 * t + 1];
-        const glm::vec3& c = positions[3 * t + 2];
-        if (!finite(a) || !finite(b) || !finite(c))
+    // The bounds of triangle_boxes, bit for bit: glm::min(x, y) is y < x ? y : x, which is vmin(y, x)
+    // (SSE's minps: the first operand where it is smaller, else the second), and glm::max(x, y) is
+    // vmax(y, x); glm::min and max can drop a NaN, so the check comes first.
+    return build_binned(positions.size() / 3, [&](std::size_t t, V4& lo, V4& hi) {
+        const V4 a = load3(positions[3 * t]);
+        const V4 b = load3(positions[3 * t + 1]);
+        const V4 c = load3(positions[3 * t + 2]);
+        if (!finite3(a, b, c))
             return false;
-        lo = glm::min(a, glm::min(b, c));
-        hi = glm::max(a, glm::max(b, c));
+        lo = vmin(vmin(c, b), a);
+        hi = vmax(vmax(c, b), a);
         return true;
     }, options);
 }
@@ -893,10 +1138,10 @@ Bvh build_bvh(std::span<const PrimitiveBox> boxes, const BvhBuildOptions& option
 {
     if (options.builder == BvhBuilder::full_sweep)
         return build_bvh_full_sweep(boxes, options);
-    return build_binned(boxes.size(), [&](std::size_t t, glm::vec3& lo, glm::vec3& hi) {
-        lo = boxes[t].lo;
-        hi = boxes[t].hi;
-        return finite(lo) && finite(hi);
+    return build_binned(boxes.size(), [&](std::size_t t, V4& lo, V4& hi) {
+        lo = load3(boxes[t].lo);
+        hi = load3(boxes[t].hi);
+        return finite(boxes[t].lo) && finite(boxes[t].hi);
     }, options);
 }
 

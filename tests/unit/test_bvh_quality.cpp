@@ -157,6 +157,67 @@ TEST(BvhQuality, FullSweepFindsTheExactBestRootSplit)
     EXPECT_GE(bvh_stats(coarse).sah_cost, bvh_stats(bvh).sah_cost * 0.999);
 }
 
+TEST(BvhQuality, SmallNodesTakeTheExactBestSplit)
+{
+    // Nodes of at most 16 triangles are split by an exact sweep over centroids sorted along each axis
+    // (build_small): at a root of 9-16 triangles (more than a leaf holds, so it must split) the binned
+    // build's split costs what brute force over every axis and every split of the sorted centroids finds
+    // (float areas there, hence the tolerance). Some soups repeat triangles, so that centroids tie.
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<float> pos(-1.0f, 1.0f);
+    for (int round = 0; round < 40; ++round) {
+        const std::size_t n = 9 + round % 8;
+        Soup soup;
+        for (std::size_t t = 0; t < n; ++t) {
+            if (round % 3 == 0 && t % 3 == 2) { // a copy of the previous triangle
+                soup.insert(soup.end(), soup.end() - 3, soup.end());
+                continue;
+            }
+            const glm::vec3 c(pos(rng), pos(rng), pos(rng));
+            for (int k = 0; k < 3; ++k)
+                soup.push_back(c + 0.2f * glm::vec3(pos(rng), pos(rng), pos(rng)));
+        }
+        SCOPED_TRACE(round);
+        const std::vector<PrimitiveBox> boxes = triangle_boxes(soup);
+        double best = std::numeric_limits<double>::infinity();
+        for (int a = 0; a < 3; ++a) {
+            std::vector<PrimitiveBox> sorted = boxes;
+            std::stable_sort(sorted.begin(), sorted.end(), [a](const PrimitiveBox& x, const PrimitiveBox& y) {
+                return (x.lo[a] * 0.5f + x.hi[a] * 0.5f) < (y.lo[a] * 0.5f + y.hi[a] * 0.5f);
+            });
+            for (std::size_t k = 1; k < n; ++k) {
+                glm::vec3 llo(INFINITY), lhi(-INFINITY), rlo(INFINITY), rhi(-INFINITY);
+                for (std::size_t i = 0; i < n; ++i) {
+                    (i < k ? llo : rlo) = glm::min(i < k ? llo : rlo, sorted[i].lo);
+                    (i < k ? lhi : rhi) = glm::max(i < k ? lhi : rhi, sorted[i].hi);
+                }
+                best = std::min(best, area(llo, lhi) * double(k) + area(rlo, rhi) * double(n - k));
+            }
+        }
+        const Bvh bvh = build_bvh(soup);
+        expect_valid(bvh, soup, 8, gpu::RS_BVH_STACK_SIZE);
+        ASSERT_EQ(bvh.nodes[0].count, 0u);
+        auto count_under = [&](std::uint32_t node) {
+            std::uint32_t total = 0;
+            std::vector<std::uint32_t> stack{node};
+            while (!stack.empty()) {
+                const std::uint32_t i = stack.back();
+                stack.pop_back();
+                if (bvh.nodes[i].count > 0)
+                    total += bvh.nodes[i].count;
+                else
+                    stack.insert(stack.end(), {i + 1, bvh.nodes[i].first});
+            }
+            return total;
+        };
+        const gpu::BvhNode& left = bvh.nodes[1];
+        const gpu::BvhNode& right = bvh.nodes[bvh.nodes[0].first];
+        const double root_split = area(left.bounds_min, left.bounds_max) * count_under(1) +
+                                  area(right.bounds_min, right.bounds_max) * count_under(bvh.nodes[0].first);
+        EXPECT_NEAR(root_split, best, 1e-5 * best);
+    }
+}
+
 TEST(BvhQuality, BinnedSahIsWithinFivePercentOfFullSweep)
 {
     for (bench::Generator g : {bench::Generator::displaced_sphere, bench::Generator::random_triangles, bench::Generator::box_city}) {
