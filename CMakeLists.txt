@@ -56,7 +56,8 @@ if(embree_FOUND)
 endif()
 target_compile_definitions(rs_bench PRIVATE RAYSTACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-raystack_embed_shaders(rs_shaders ${CMAKE_SOURCE_DIR}/shaders)
+# The integrators that sample textures get a second, bindless build each (docs/textures.md).
+raystack_embed_shaders(rs_shaders ${CMAKE_SOURCE_DIR}/shaders BINDLESS_TEXTURES raycast whitted path)
 
 file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/app/*.cpp)
 add_executable(raystack ${app_sources})

@@ -15,7 +15,8 @@ struct BenchOptions {
     bool smoke = false;
     std::string json;
     std::vector<std::string> scenes;
-    std::string only;    // "traversal" or "path": one part of the suite
+    std::vector<std::string> sizes; // --sizes 10k,4M
+    std::string only;    // "traversal", "trace", "build" or "path": one part of the suite
     std::string mitsuba; // a Python that imports mitsuba: the path tracer's peer
     std::string mesh;
     std::string rays;
@@ -50,9 +51,14 @@ Command add_bench_command(CLI::App& app)
     sub->add_flag("--smoke", o->smoke, "Seconds: two tiny meshes and the Cornell box (for the test suite)")->group("");
     sub->add_option("--json", o->json, "Also write every measurement as a JSON record to FILE");
     sub->add_option("--scene", o->scenes, "Run only the scenes whose name starts with this (repeatable)");
+    sub->add_option("--sizes", o->sizes,
+                    "Triangle counts of the generated scenes instead of the suite's, e.g. 10k,100k,1M,4M (with --quick: "
+                    "its 320x180 rays on larger scenes)")
+        ->delimiter(',');
     sub->add_option("--only", o->only,
-                    "Run one part: traversal (BVH builds, ray batches), build (the BVH builds alone) or path (the path tracer)")
-        ->check(CLI::IsMember({"traversal", "build", "path"}));
+                    "Run one part: traversal (BVH builds, ray batches), trace (the ray batches alone: one BVH build per "
+                    "scene, untimed), build (the BVH builds alone) or path (the path tracer)")
+        ->check(CLI::IsMember({"traversal", "trace", "build", "path"}));
     sub->add_option("--mitsuba", o->mitsuba,
                     "A Python that imports mitsuba (tools/mitsuba_peer.sh python): Mitsuba 3 renders the shared Cornell "
                     "box beside the path tracer (default: $RAYSTACK_MITSUBA_PYTHON)");
@@ -90,14 +96,37 @@ Command add_bench_command(CLI::App& app)
         s.validate = o->validate;
         s.json = o->json;
         s.scenes = o->scenes;
+        for (const std::string& text : o->sizes) {
+            // A count with an optional k (thousand) or M (million) suffix, as the scene names write it.
+            std::size_t used = 0;
+            unsigned long long n = 0;
+            try {
+                n = std::stoull(text, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            const std::string suffix = used > 0 ? text.substr(used) : "";
+            const unsigned long long scale = suffix.empty() ? 1 : suffix == "k" ? 1000 : suffix == "M" ? 1000000 : 0;
+            if (used == 0 || scale == 0 || n == 0) {
+                std::cerr << "raystack: error: --sizes " << text << ": expected a triangle count such as 10000, 10k or 4M\n";
+                return 2;
+            }
+            s.sizes.push_back(std::size_t(n * scale));
+        }
         s.traversal = o->only != "path";
         s.path_tracer = o->only.empty() || o->only == "path";
         s.builds_only = o->only == "build";
+        s.traces_only = o->only == "trace";
         s.mitsuba_python = o->mitsuba;
         std::ostringstream command;
         command << "raystack bench" << (o->quick ? " --quick" : "") << (o->smoke ? " --smoke" : "");
         for (const std::string& scene : o->scenes)
             command << " --scene " << scene;
+        if (!o->sizes.empty()) {
+            command << " --sizes ";
+            for (std::size_t i = 0; i < o->sizes.size(); ++i)
+                command << (i ? "," : "") << o->sizes[i];
+        }
         if (!o->only.empty())
             command << " --only " << o->only;
         if (!o->mitsuba.empty())

@@ -40,7 +40,11 @@ Command add_info_command(CLI::App& app)
                           << "    compute queue: " << yes_no(d.has_compute_queue)
                           << ", timestamps: " << yes_no(d.timestamps) << " (period " << d.timestamp_period_ns << " ns)\n"
                           << "    descriptor indexing: " << yes_no(d.descriptor_indexing)
-                          << " (not required: raystack binds fixed buffers), ray query: " << yes_no(d.ray_query)
+                          << ", bindless textures: " << yes_no(d.bindless_textures)
+                          << (d.bindless_textures ? " (--textures auto uses them; max " + std::to_string(d.max_sampled_images) +
+                                                        " sampled images)"
+                                                  : " (--textures auto reads textures from buffers)")
+                          << ", ray query: " << yes_no(d.ray_query)
                           << " (with acceleration structures: the bench's gpu-rq tracer)\n";
             }
             return 0;

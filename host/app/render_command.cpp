@@ -11,6 +11,7 @@
 #include "gpu/vk_check.h"
 #include "image/image_io.h"
 #include "packed/packed_scene.h"
+#include "render/bindless_textures.h"
 #include "render/integrators.h"
 #include "render/render_defaults.h"
 #include "render/renderer.h"
@@ -33,6 +34,7 @@ struct RenderOptions {
     std::optional<std::uint32_t> device;
     bool validate = false;
     bool stats = false;
+    std::string textures = "auto"; // --textures: render/texture_path.h
     float exposure = 0.0f;
     std::string tonemap = "none";
     TracingOptions tracing;
@@ -105,6 +107,18 @@ void print_device_memory(const Renderer& renderer)
                  parts.c_str());
 }
 
+// Which way the textures went (--textures), and what that path holds.
+void print_texture_path(const Renderer& renderer, const PackedScene& packed, const std::string& requested)
+{
+    if (const BindlessTextures* b = renderer.bindless_textures())
+        std::fprintf(stderr, "raystack: textures: bindless (--textures %s): %zu image(s) with their mip levels, %zu "
+                     "sampler(s), %llu bytes of images\n", requested.c_str(), b->image_count(), b->sampler_count(),
+                     static_cast<unsigned long long>(b->image_bytes()));
+    else
+        std::fprintf(stderr, "raystack: textures: buffers (--textures %s): %zu texture record(s), %zu texels with their "
+                     "mip levels\n", requested.c_str(), packed.textures.records.size(), packed.textures.texels.size());
+}
+
 int run_render(RenderOptions o)
 {
     auto start = std::chrono::steady_clock::now();
@@ -129,9 +143,16 @@ int run_render(RenderOptions o)
         gpu::FrameParams frame = make_frame_params(*scene.camera, packed, width, height, o.seed, o.spp > 1, o.tracing);
 
         VulkanContext context({o.validate, o.device});
-        Renderer renderer(context, packed, o.integrator, frame);
-        if (o.stats)
+        if (o.textures == "bindless" && !context.bindless_textures_enabled()) {
+            std::cerr << "raystack: error: --textures bindless: " << context.info().name << " (" << context.info().driver_info
+                      << ") has no descriptor indexing of sampled images; use --textures auto or buffers\n";
+            return 1;
+        }
+        Renderer renderer(context, packed, o.integrator, frame, *parse_texture_path(o.textures));
+        if (o.stats) {
             print_device_memory(renderer);
+            print_texture_path(renderer, packed, o.textures);
+        }
         ProgressiveResult progress = render_progressively(renderer, o.spp, o.time_limit, start, isatty(STDERR_FILENO));
         if (progress.stopped_by_time)
             std::fprintf(stderr, "raystack: --time %g s reached after %u of %u spp\n", *o.time_limit, progress.spp, o.spp);
@@ -159,6 +180,9 @@ int run_render(RenderOptions o)
             std::fprintf(stderr, "raystack: warning: %u samples were NaN or infinite and were dropped\n",
                          counts.nonfinite_samples);
         return 0;
+    } catch (const DeviceLimitError& e) { // the scene is too large for the device: say which scene
+        std::cerr << "raystack: error: " << o.scene << ": " << e.what() << "\n";
+        return 1;
     } catch (const std::exception& e) {
         std::cerr << "raystack: error: " << e.what() << "\n";
         return 1;
@@ -203,7 +227,12 @@ Command add_render_command(CLI::App& app)
         ->capture_default_str();
     sub->add_option("--device", o->device, "Index of the Vulkan device to use (see raystack info)");
     sub->add_flag("--validate", o->validate, "Enable the Vulkan validation layers; any message fails the render");
-    sub->add_flag("--stats", o->stats, "Print BVH, instancing and device memory statistics");
+    sub->add_flag("--stats", o->stats, "Print BVH, instancing, device memory and texture path statistics");
+    sub->add_option("--textures", o->textures,
+                    "How shaders read textures: bindless sampled images where the device has descriptor indexing "
+                    "(auto), storage buffers on every device (buffers), or bindless or fail (bindless)")
+        ->check(CLI::IsMember({"auto", "buffers", "bindless"}))
+        ->capture_default_str();
     sub->add_option("--exposure", o->exposure, "PNG only: exposure in stops")->check(CLI::Range(-20.0f, 20.0f));
     sub->add_option("--tonemap", o->tonemap, "PNG only: tone curve")
         ->check(CLI::IsMember({"none", "reinhard", "aces"}))

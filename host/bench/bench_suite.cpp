@@ -184,6 +184,8 @@ public:
     Suite(const SuiteOptions& options, std::ostream& out, std::ostream& log)
         : options_(options), plan_(plan_for(options.size)), out_(out), log_(log), threads_(hardware_threads())
     {
+        if (!options.sizes.empty())
+            plan_.generated_sizes = options.sizes;
     }
     int run();
 
@@ -310,8 +312,11 @@ void Suite::bench_scene(const BenchScene& scene)
             return seconds;
         });
     };
-    const Measurement build1 = build_rate(one_thread, &cpu1);
-    const Measurement buildn = build_rate(all_threads, nullptr);
+    // --only trace: the ray batches alone, on one untimed build (the 4M-triangle scenes' builds, the full
+    // sweep's above all, take minutes on a small machine).
+    const bool time_builds = !options_.traces_only;
+    const Measurement build1 = time_builds ? build_rate(one_thread, &cpu1) : Measurement{};
+    const Measurement buildn = time_builds ? build_rate(all_threads, nullptr) : Measurement{};
     const TracedScene traced = prepare_scene(scene.positions, all_threads);
     const BvhStats stats = bvh_stats(traced.bvh);
     // The quality yardstick: an exact SAH sweep at every node over the same triangles, its cost by the same
@@ -320,8 +325,9 @@ void Suite::bench_scene(const BenchScene& scene)
     full_sweep.builder = BvhBuilder::full_sweep;
     Bvh sweep_bvh;
     const Measurement build_sweep =
-        measure_rate(1, mtris, [&] { return wall_seconds([&] { sweep_bvh = build_bvh(scene.positions, full_sweep); }); });
-    const double sah_full_sweep = bvh_stats(sweep_bvh).sah_cost;
+        time_builds ? measure_rate(1, mtris, [&] { return wall_seconds([&] { sweep_bvh = build_bvh(scene.positions, full_sweep); }); })
+                    : Measurement{};
+    const double sah_full_sweep = time_builds ? bvh_stats(sweep_bvh).sah_cost : 0.0;
     const double sah_vs_full_sweep = sah_full_sweep > 0.0 ? stats.sah_cost / sah_full_sweep : 1.0;
     summary.sah_vs_full_sweep = sah_vs_full_sweep;
     const std::uint64_t trace_bytes = traced.bvh.nodes.size() * sizeof(gpu::BvhNode) + traced.triangles.size() * sizeof(gpu::Triangle);
@@ -332,11 +338,13 @@ void Suite::bench_scene(const BenchScene& scene)
         j.update(extra);
         return j;
     };
-    report_.add(with({{"kind", "build"}, {"tracer", "raystack"}, {"threads", 1}, {"unit", "Mtriangles/s"}}), build1);
-    report_.add(with({{"kind", "build"}, {"tracer", "raystack"}, {"threads", threads_}, {"unit", "Mtriangles/s"}}), buildn);
-    report_.add(with({{"kind", "build"}, {"tracer", "raystack-full-sweep"}, {"threads", 1}, {"unit", "Mtriangles/s"}}),
-                build_sweep);
-    report_.add(with({{"kind", "build_cpu"}, {"tracer", "raystack"}, {"threads", 1}, {"unit", "s"}}), summarise(cpu1));
+    if (time_builds) {
+        report_.add(with({{"kind", "build"}, {"tracer", "raystack"}, {"threads", 1}, {"unit", "Mtriangles/s"}}), build1);
+        report_.add(with({{"kind", "build"}, {"tracer", "raystack"}, {"threads", threads_}, {"unit", "Mtriangles/s"}}), buildn);
+        report_.add(with({{"kind", "build"}, {"tracer", "raystack-full-sweep"}, {"threads", 1}, {"unit", "Mtriangles/s"}}),
+                    build_sweep);
+        report_.add(with({{"kind", "build_cpu"}, {"tracer", "raystack"}, {"threads", 1}, {"unit", "s"}}), summarise(cpu1));
+    }
     report_.add(with({{"kind", "bvh"},
                       {"tracer", "raystack"},
                       {"nodes", stats.node_count},
@@ -350,10 +358,17 @@ void Suite::bench_scene(const BenchScene& scene)
                       {"device_bytes_per_triangle", bytes_per_triangle},
                       {"device_bytes_per_triangle_with_normals", bytes_per_triangle + double(sizeof(gpu::TriangleShading))}}));
 
-    out_ << "  build  Mtri/s   raystack 1 thr " << format_measurement(build1) << ", " << threads_ << " thr "
-         << format_measurement(buildn);
+    if (time_builds)
+        out_ << "  build  Mtri/s   raystack 1 thr " << format_measurement(build1) << ", " << threads_ << " thr "
+             << format_measurement(buildn);
+    else
+        out_ << "  build  not timed (--only trace)";
     std::unique_ptr<EmbreeTracer> embree;
-    if (embree_available()) {
+    if (embree_available() && !time_builds) {
+        embree = std::make_unique<EmbreeTracer>(scene.positions, threads_);
+        report_.add(with({{"kind", "memory"}, {"tracer", "embree"}, {"bytes", embree->scene_bytes()},
+                          {"bytes_per_triangle", triangles ? double(embree->scene_bytes()) / double(triangles) : 0.0}}));
+    } else if (embree_available()) {
         Measurement e1, en;
         std::vector<double> embree_cpu1;
         {
@@ -384,9 +399,11 @@ void Suite::bench_scene(const BenchScene& scene)
                           {"bytes_per_triangle", triangles ? double(embree->scene_bytes()) / double(triangles) : 0.0}}));
     }
     out_ << "\n  bvh    " << stats.node_count << " nodes, " << stats.leaf_count << " leaves (mean " << fixed(stats.mean_leaf_size, 2)
-         << "), depth " << stats.depth << ", SAH cost " << fixed(stats.sah_cost, 2) << " (" << fixed(sah_vs_full_sweep, 4)
-         << "x full sweep's " << fixed(sah_full_sweep, 2) << ", built in " << fixed(mtris / std::max(build_sweep.median, 1e-12), 3)
-         << " s)" << "; device " << fixed(bytes_per_triangle, 1)
+         << "), depth " << stats.depth << ", SAH cost " << fixed(stats.sah_cost, 2);
+    if (time_builds)
+        out_ << " (" << fixed(sah_vs_full_sweep, 4) << "x full sweep's " << fixed(sah_full_sweep, 2) << ", built in "
+             << fixed(mtris / std::max(build_sweep.median, 1e-12), 3) << " s)";
+    out_ << "; device " << fixed(bytes_per_triangle, 1)
          << " B/triangle for tracing (" << fixed(bytes_per_triangle + sizeof(gpu::TriangleShading), 1)
          << " with vertex normals)";
     if (embree)

@@ -30,6 +30,8 @@ struct SuiteOptions {
     bool traversal = true;            // the BVH build and ray batch part (--only traversal)
     bool path_tracer = true;          // the path tracer part, path_bench.h (--only path)
     bool builds_only = false;         // of the traversal part only the BVH builds, no ray batches (--only build)
+    bool traces_only = false;         // of the traversal part only the ray batches: no build timings (--only trace)
+    std::vector<std::size_t> sizes;   // triangle counts of the generated scenes instead of the suite size's (--sizes)
     std::string mitsuba_python;       // --mitsuba: a Python that imports mitsuba (path_bench.h)
 };
 

@@ -27,13 +27,6 @@ void check_range(const VulkanContext& context, std::uint64_t bytes, const char* 
                                mib(limit) + " (" + context.info().name + ")");
 }
 
-template <class T>
-Buffer storage(const VulkanContext& context, std::span<const T> values, const char* what, VkBufferUsageFlags extra_usage = 0)
-{
-    check_range(context, values.size_bytes(), what);
-    return make_device_buffer(context, std::as_bytes(values), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | extra_usage);
-}
-
 // The ray-query backend's acceleration structures read the triangles' vertices straight from the triangle
 // buffer: v0, v1, v2 of gpu::Triangle lie 16 bytes apart, so triangle i's vertices are 3i .. 3i + 2 at
 // stride 16 (no index buffer).
@@ -73,17 +66,26 @@ gpu::FrameParams frame_for(const TracedScene& scene)
     return f;
 }
 
+// The nodes and triangles: plan_storage_windows checked their sizes, and they are bound as windows.
+template <class T>
+Buffer windowed(const VulkanContext& context, std::span<const T> values, VkBufferUsageFlags extra_usage = 0)
+{
+    return make_device_buffer(context, std::as_bytes(values), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | extra_usage);
+}
+
 } // namespace
 
-GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, TraceBackend backend)
+GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, TraceBackend backend, std::uint64_t window_bytes)
     : context_(context),
       backend_(checked(context, scene, backend)),
       frame_(context, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
              Buffer::Memory::device),
+      windows_(plan_storage_windows(context, backend == TraceBackend::bvh ? scene.bvh.nodes.size() : 0,
+                                    scene.triangles.size(), window_bytes)),
       // The ray-query kernel reads no nodes: an empty buffer stands in for them.
-      nodes_(storage(context, backend == TraceBackend::bvh ? std::span<const gpu::BvhNode>(scene.bvh.nodes)
-                                                           : std::span<const gpu::BvhNode>(), "the BVH nodes")),
-      triangles_(storage(context, std::span<const gpu::Triangle>(scene.triangles), "the triangles", triangle_usage(backend))),
+      nodes_(windowed(context, backend == TraceBackend::bvh ? std::span<const gpu::BvhNode>(scene.bvh.nodes)
+                                                            : std::span<const gpu::BvhNode>())),
+      triangles_(windowed(context, std::span<const gpu::Triangle>(scene.triangles), triangle_usage(backend))),
       unused_(context, 256, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, Buffer::Memory::device),
       timer_(context)
 {
@@ -103,13 +105,15 @@ GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, Tra
         scene_bytes_ = scene.bvh.nodes.size() * sizeof(gpu::BvhNode) + scene.triangles.size() * sizeof(gpu::Triangle);
     }
     pipeline_ = std::make_unique<ComputePipeline>(context, ray_query ? "trace_rays_rq" : "trace_rays", bindings,
-                                                  std::uint32_t(sizeof(gpu::DispatchParams)), traversal_specialization(scene.triangles, 0));
+                                                  std::uint32_t(sizeof(gpu::DispatchParams)),
+                                                  specialization_with(traversal_specialization(scene.triangles, 0), windows_), 0u,
+                                                  storage_window_descriptor_counts(std::uint32_t(bindings.size())));
     for (std::uint32_t b = 0; b < gpu::RS_BINDING_COUNT; ++b)
         if (b != gpu::RS_BINDING_FRAME)
             pipeline_->bind_buffer(b, unused_);
     pipeline_->bind_buffer(gpu::RS_BINDING_FRAME, frame_);
-    pipeline_->bind_buffer(gpu::RS_BINDING_NODES, nodes_);
-    pipeline_->bind_buffer(gpu::RS_BINDING_TRIANGLES, triangles_);
+    bind_storage_windows(*pipeline_, gpu::RS_BINDING_NODES, nodes_, sizeof(gpu::BvhNode), windows_.node_shift);
+    bind_storage_windows(*pipeline_, gpu::RS_BINDING_TRIANGLES, triangles_, sizeof(gpu::Triangle), windows_.primitive_shift);
     if (ray_query)
         pipeline_->bind_acceleration_structure(gpu::RS_BINDING_TRACE_TLAS, tlas_->handle());
     set_rays({});

@@ -15,6 +15,7 @@
 #include "gpu/buffer.h"
 #include "gpu/compute_pipeline.h"
 #include "gpu/vulkan_context.h"
+#include "render/storage_windows.h"
 #include "shared/trace_layout.h"
 
 namespace rs::bench {
@@ -29,8 +30,11 @@ public:
     // Uploads the nodes and triangles (ray_query: the triangles, and builds a BLAS over them and a TLAS with
     // one instance). Throws DeviceLimitError (render/renderer.h) when a buffer exceeds the device's
     // maxStorageBufferRange, GpuError otherwise (also for ray_query on a context without ray queries, or a
-    // scene with non-triangle primitives or filtered hits, which only the BVH backend traces).
-    GpuTracer(const VulkanContext& context, const TracedScene& scene, TraceBackend backend = TraceBackend::bvh);
+    // scene with non-triangle primitives or filtered hits, which only the BVH backend traces). Nodes and
+    // triangles are bound as storage windows (render/storage_windows.h), so they may exceed
+    // maxStorageBufferRange up to RS_STORAGE_WINDOWS windows; window_bytes > 0 caps a window (tests).
+    GpuTracer(const VulkanContext& context, const TracedScene& scene, TraceBackend backend = TraceBackend::bvh,
+              std::uint64_t window_bytes = 0);
 
     // Replaces the ray batch (one upload; every trace() after it reuses it).
     void set_rays(std::span<const gpu::TraceRay> rays);
@@ -40,6 +44,7 @@ public:
     std::vector<gpu::TraceHit> hits() const; // of the last trace()
     std::size_t ray_count() const { return ray_count_; }
 
+    const StorageWindows& storage_windows() const { return windows_; }
     // Bytes the traversal reads on the device: nodes and triangles (ray_query: triangles and both
     // acceleration structures).
     std::uint64_t scene_bytes() const { return scene_bytes_; }
@@ -52,6 +57,7 @@ private:
     const VulkanContext& context_;
     TraceBackend backend_;
     Buffer frame_;
+    StorageWindows windows_; // how nodes_ and triangles_ are bound
     Buffer nodes_;
     Buffer triangles_;
     Buffer unused_; // bound to the integrators' bindings that the kernel does not read

@@ -641,7 +641,7 @@ void bin_node(const PrimRef* refs, std::uint32_t n, const BinMap& map, Bins& bin
 // branches (the comparisons of a sort of a few centroids are unpredictable); keys holds kSweepBelow floats.
 void rank_sort(const float* keys, std::uint32_t n, std::uint8_t* order)
 {
-    alignas(16) std::int32_t rank[kSweepBelow];
+    alignas(16) std::int32_t rank[kSweepBelow] = {}; // only the first n are read; zeroed for -Wmaybe-uninitialized
 #if defined(__SSE2__)
     constexpr std::uint32_t kChunks = kSweepBelow / 4;
     const std::uint32_t chunks = (n + 3) / 4;

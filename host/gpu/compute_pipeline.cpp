@@ -1,5 +1,6 @@
 #include "gpu/compute_pipeline.h"
 
+#include <algorithm>
 #include <map>
 
 #include "gpu/embedded_spirv.h"
@@ -9,9 +10,14 @@ namespace rs {
 
 ComputePipeline::ComputePipeline(const VulkanContext& context, const std::string& shader_name,
                                  const std::vector<VkDescriptorType>& bindings, std::uint32_t push_constant_bytes,
-                                 const std::vector<std::uint32_t>& specialization)
-    : device_(context.device()), bindings_(bindings), push_constant_bytes_(push_constant_bytes)
+                                 const std::vector<std::uint32_t>& specialization, std::uint32_t sampled_images,
+                                 const std::vector<std::uint32_t>& descriptor_counts)
+    : device_(context.device()), bindings_(bindings), descriptor_counts_(bindings.size(), 1u),
+      push_constant_bytes_(push_constant_bytes),
+      sampled_images_(sampled_images)
 {
+    if (sampled_images > 0 && !context.bindless_textures_enabled())
+        throw GpuError(shader_name + ": an image array needs descriptor indexing, which " + context.info().name + " lacks");
     std::vector<std::uint32_t> spirv = embedded_spirv(shader_name);
     if (spirv.empty())
         throw GpuError("no embedded shader named " + shader_name);
@@ -27,18 +33,39 @@ ComputePipeline::ComputePipeline(const VulkanContext& context, const std::string
         std::vector<VkDescriptorSetLayoutBinding> layout_bindings;
         std::map<VkDescriptorType, std::uint32_t> counts;
         for (std::uint32_t i = 0; i < bindings.size(); ++i) {
-            layout_bindings.push_back({i, bindings[i], 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
-            counts[bindings[i]]++;
+            if (i < descriptor_counts.size())
+                descriptor_counts_[i] = std::max(descriptor_counts[i], 1u);
+            layout_bindings.push_back({i, bindings[i], descriptor_counts_[i], VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
+            counts[bindings[i]] += descriptor_counts_[i];
         }
         VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
         set_info.bindingCount = static_cast<std::uint32_t>(layout_bindings.size());
         set_info.pBindings = layout_bindings.data();
         vk_check(vkCreateDescriptorSetLayout(device_, &set_info, nullptr, &set_layout_), "vkCreateDescriptorSetLayout");
+        std::vector<VkDescriptorSetLayout> set_layouts{set_layout_};
+        if (sampled_images > 0) {
+            // Partially bound: elements past those written (none, for a scene without textures) are never read
+            // (Vulkan 1.3, 14.2.1, VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT).
+            VkDescriptorSetLayoutBinding images{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, sampled_images,
+                                                VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+            VkDescriptorBindingFlags flags = VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT;
+            VkDescriptorSetLayoutBindingFlagsCreateInfo flags_info{
+                VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_BINDING_FLAGS_CREATE_INFO};
+            flags_info.bindingCount = 1;
+            flags_info.pBindingFlags = &flags;
+            VkDescriptorSetLayoutCreateInfo image_set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO, &flags_info};
+            image_set_info.bindingCount = 1;
+            image_set_info.pBindings = &images;
+            vk_check(vkCreateDescriptorSetLayout(device_, &image_set_info, nullptr, &image_set_layout_),
+                     "vkCreateDescriptorSetLayout (images)");
+            set_layouts.push_back(image_set_layout_);
+            counts[VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER] += sampled_images;
+        }
 
         VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_constant_bytes};
         VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-        layout_info.setLayoutCount = 1;
-        layout_info.pSetLayouts = &set_layout_;
+        layout_info.setLayoutCount = std::uint32_t(set_layouts.size());
+        layout_info.pSetLayouts = set_layouts.data();
         layout_info.pushConstantRangeCount = push_constant_bytes ? 1 : 0;
         layout_info.pPushConstantRanges = &range;
         vk_check(vkCreatePipelineLayout(device_, &layout_info, nullptr, &layout_), "vkCreatePipelineLayout");
@@ -63,7 +90,7 @@ ComputePipeline::ComputePipeline(const VulkanContext& context, const std::string
         for (auto [type, count] : counts)
             sizes.push_back({type, count});
         VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-        pool_info.maxSets = 1;
+        pool_info.maxSets = std::uint32_t(set_layouts.size());
         pool_info.poolSizeCount = static_cast<std::uint32_t>(sizes.size());
         pool_info.pPoolSizes = sizes.data();
         vk_check(vkCreateDescriptorPool(device_, &pool_info, nullptr, &pool_), "vkCreateDescriptorPool");
@@ -72,6 +99,10 @@ ComputePipeline::ComputePipeline(const VulkanContext& context, const std::string
         alloc.descriptorSetCount = 1;
         alloc.pSetLayouts = &set_layout_;
         vk_check(vkAllocateDescriptorSets(device_, &alloc, &set_), "vkAllocateDescriptorSets");
+        if (image_set_layout_) {
+            alloc.pSetLayouts = &image_set_layout_;
+            vk_check(vkAllocateDescriptorSets(device_, &alloc, &image_set_), "vkAllocateDescriptorSets (images)");
+        }
     } catch (...) {
         release();
         throw;
@@ -90,6 +121,10 @@ void ComputePipeline::release()
         vkDestroyPipelineLayout(device_, layout_, nullptr);
     if (set_layout_)
         vkDestroyDescriptorSetLayout(device_, set_layout_, nullptr);
+    if (image_set_layout_)
+        vkDestroyDescriptorSetLayout(device_, image_set_layout_, nullptr);
+    image_set_layout_ = VK_NULL_HANDLE;
+    image_set_ = VK_NULL_HANDLE; // freed with the pool
     if (module_)
         vkDestroyShaderModule(device_, module_, nullptr);
     pool_ = VK_NULL_HANDLE;
@@ -103,10 +138,20 @@ void ComputePipeline::bind_buffer(std::uint32_t binding, const Buffer& buffer)
 {
     if (binding >= bindings_.size())
         throw GpuError("descriptor binding " + std::to_string(binding) + " does not exist");
-    VkDescriptorBufferInfo info{buffer.handle(), 0, VK_WHOLE_SIZE};
+    for (std::uint32_t element = 0; element < descriptor_counts_[binding]; ++element)
+        bind_buffer_range(binding, element, buffer, 0, VK_WHOLE_SIZE);
+}
+
+void ComputePipeline::bind_buffer_range(std::uint32_t binding, std::uint32_t element, const Buffer& buffer,
+                                        VkDeviceSize offset, VkDeviceSize range)
+{
+    if (binding >= bindings_.size() || element >= descriptor_counts_[binding])
+        throw GpuError("descriptor binding " + std::to_string(binding) + "[" + std::to_string(element) + "] does not exist");
+    VkDescriptorBufferInfo info{buffer.handle(), offset, range};
     VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     write.dstSet = set_;
     write.dstBinding = binding;
+    write.dstArrayElement = element;
     write.descriptorCount = 1;
     write.descriptorType = bindings_[binding];
     write.pBufferInfo = &info;
@@ -129,10 +174,26 @@ void ComputePipeline::bind_acceleration_structure(std::uint32_t binding, VkAccel
     vkUpdateDescriptorSets(device_, 1, &write, 0, nullptr);
 }
 
+void ComputePipeline::bind_sampled_images(const std::vector<VkDescriptorImageInfo>& images)
+{
+    if (images.size() > sampled_images_)
+        throw GpuError(std::to_string(images.size()) + " images for an array of " + std::to_string(sampled_images_));
+    if (images.empty())
+        return;
+    VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    write.dstSet = image_set_;
+    write.dstBinding = 0;
+    write.descriptorCount = std::uint32_t(images.size());
+    write.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    write.pImageInfo = images.data();
+    vkUpdateDescriptorSets(device_, 1, &write, 0, nullptr);
+}
+
 void ComputePipeline::record_bind(VkCommandBuffer cmd, const void* push_constants) const
 {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set_, 0, nullptr);
+    const VkDescriptorSet sets[] = {set_, image_set_};
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, image_set_ ? 2 : 1, sets, 0, nullptr);
     if (push_constant_bytes_)
         vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, push_constant_bytes_, push_constants);
 }

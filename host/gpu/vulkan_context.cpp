@@ -85,6 +85,12 @@ DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index, VkSurfaceKHR surfa
     d.subgroup_size = subgroup.subgroupSize;
     d.timestamp_period_ns = props.properties.limits.timestampPeriod;
     d.descriptor_indexing = f12.runtimeDescriptorArray && f12.shaderStorageBufferArrayNonUniformIndexing;
+    d.bindless_textures = f12.runtimeDescriptorArray && f12.shaderSampledImageArrayNonUniformIndexing &&
+                          f12.descriptorBindingPartiallyBound;
+    const VkPhysicalDeviceLimits& limits = props.properties.limits;
+    d.max_sampled_images = std::min({limits.maxPerStageDescriptorSampledImages, limits.maxDescriptorSetSampledImages,
+                                     limits.maxPerStageResources});
+    d.max_image_dimension_2d = limits.maxImageDimension2D;
     // The extension structures are chained only where the device has the extensions.
     if (has_device_extension(pd, VK_KHR_RAY_QUERY_EXTENSION_NAME) &&
         has_device_extension(pd, VK_KHR_ACCELERATION_STRUCTURE_EXTENSION_NAME) &&
@@ -283,6 +289,14 @@ VulkanContext::VulkanContext(const ContextOptions& options)
             enable_rq.rayQuery = VK_TRUE;
             enable12.pNext = &enable_as;
             enable_as.pNext = &enable_rq;
+            device_info.pNext = &enable12;
+        }
+        // Bindless textures (render/bindless_textures.h): enabling the features costs nothing where unused.
+        bindless_textures_enabled_ = devices_[chosen_].bindless_textures;
+        if (bindless_textures_enabled_) {
+            enable12.runtimeDescriptorArray = VK_TRUE;
+            enable12.shaderSampledImageArrayNonUniformIndexing = VK_TRUE;
+            enable12.descriptorBindingPartiallyBound = VK_TRUE;
             device_info.pNext = &enable12;
         }
         device_info.enabledExtensionCount = static_cast<std::uint32_t>(device_extensions.size());

@@ -46,6 +46,13 @@ struct DeviceInfo {
     bool presents = false;            // with a surface: a graphics + compute queue presents to it, and VK_KHR_swapchain
     bool timestamps = false;          // the compute queue supports timestamp queries
     bool descriptor_indexing = false; // runtimeDescriptorArray + non-uniform indexing of storage buffers
+    // Bindless textures (docs/textures.md): runtimeDescriptorArray, shaderSampledImageArrayNonUniformIndexing
+    // and descriptorBindingPartiallyBound; enabled on the device wherever present.
+    bool bindless_textures = false;
+    // The most sampled images one compute shader may see: the least of maxPerStageDescriptorSampledImages,
+    // maxDescriptorSetSampledImages and maxPerStageResources.
+    std::uint32_t max_sampled_images = 0;
+    std::uint32_t max_image_dimension_2d = 0;
     // VK_KHR_ray_query, VK_KHR_acceleration_structure (+ VK_KHR_deferred_host_operations) and the features
     // rayQuery, accelerationStructure and bufferDeviceAddress: what a ray-query trace kernel needs.
     bool ray_query = false;
@@ -75,6 +82,8 @@ public:
     bool validating() const { return messenger_ != VK_NULL_HANDLE; }
     // Ray queries were asked for (ContextOptions::ray_query) and the device has them: enabled on the device.
     bool ray_query_enabled() const { return ray_query_enabled_; }
+    // The device has DeviceInfo::bindless_textures, and its features are enabled.
+    bool bindless_textures_enabled() const { return bindless_textures_enabled_; }
 
     // Warnings and errors the validation layers reported so far.
     std::uint32_t validation_messages() const { return validation_messages_.load(); }
@@ -103,6 +112,7 @@ private:
     std::vector<DeviceInfo> devices_;
     std::size_t chosen_ = 0;
     bool ray_query_enabled_ = false;
+    bool bindless_textures_enabled_ = false;
     std::atomic<std::uint32_t> validation_messages_{0};
 };
 

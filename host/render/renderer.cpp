@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "gpu/vk_check.h"
+#include "render/bindless_textures.h"
 #include "render/integrators.h"
 
 namespace rs {
@@ -29,27 +30,42 @@ Buffer storage_buffer(const VulkanContext& context, const std::vector<T>& values
     return make_device_buffer(context, std::as_bytes(std::span(values)), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
 }
 
+// The per-node and per-primitive arrays: plan_storage_windows checked their sizes, and they are bound as
+// windows of at most maxStorageBufferRange each (render/storage_windows.h).
+template <class T>
+Buffer windowed_buffer(const VulkanContext& context, const std::vector<T>& values)
+{
+    return make_device_buffer(context, std::as_bytes(std::span(values)), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+}
+
 std::vector<std::byte> zeros(std::size_t n) { return std::vector<std::byte>(n, std::byte{0}); }
+
+const std::vector<std::uint32_t> no_texels; // the bindless path's texel buffer: bound, never read
 
 std::uint64_t accumulation_bytes(const gpu::FrameParams& frame) { return std::uint64_t(frame.image.x) * frame.image.y * 16; }
 
 } // namespace
 
 Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const std::string& integrator,
-                   const gpu::FrameParams& frame)
-    : context_(context), frame_(frame),
+                   const gpu::FrameParams& frame, TexturePath textures, std::uint64_t window_bytes)
+    : context_(context), frame_(frame), texture_path_(resolve_texture_path(textures, context, scene.textures)),
+      bindless_(texture_path_ == TexturePath::bindless ? std::make_unique<BindlessTextures>(context, scene.textures)
+                                                        : nullptr),
       frame_buffer_(context, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                     Buffer::Memory::device),
-      nodes_(storage_buffer(context, scene.bvh.nodes, "BVH nodes")),
-      triangles_(storage_buffer(context, scene.triangles, "triangles")),
-      shading_(storage_buffer(context, scene.shading, "vertex normals")),
+      windows_(plan_storage_windows(context, scene.bvh.nodes.size(),
+                                    std::max({scene.triangles.size(), scene.shading.size(), scene.texcoords.size()}),
+                                    window_bytes)),
+      nodes_(windowed_buffer(context, scene.bvh.nodes)),
+      triangles_(windowed_buffer(context, scene.triangles)),
+      shading_(windowed_buffer(context, scene.shading)),
       materials_(storage_buffer(context, scene.materials, "materials")),
       lights_(storage_buffer(context, scene.lights, "lights")),
       emitters_(storage_buffer(context, scene.emitters, "emitters")),
       environment_(storage_buffer(context, scene.environment_map.table, "environment map and its sampling tables")),
-      texture_records_(storage_buffer(context, scene.textures.records, "texture records")),
-      texels_(storage_buffer(context, scene.textures.texels, "textures (RGBA8 texels, docs/textures.md)")),
-      texcoords_(storage_buffer(context, scene.texcoords, "texture coordinates")),
+      texture_records_(storage_buffer(context, bindless_ ? bindless_->records() : scene.textures.records, "texture records")),
+      texels_(storage_buffer(context, bindless_ ? no_texels : scene.textures.texels, "textures (RGBA8 texels, docs/textures.md)")),
+      texcoords_(windowed_buffer(context, scene.texcoords)),
       instances_(storage_buffer(context, scene.instances, "instances")),
       counters_(context, sizeof(gpu::RenderCounters),
                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
@@ -61,19 +77,27 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
     max_samples_per_dispatch_ = samples_per_dispatch(integrator, scene);
     std::vector<VkDescriptorType> bindings(gpu::RS_BINDING_COUNT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
     bindings[gpu::RS_BINDING_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-    pipeline_ = std::make_unique<ComputePipeline>(context, integrator, bindings, std::uint32_t(sizeof(gpu::DispatchParams)),
-                                                  integrator_specialization(scene));
+    // The bindless path runs the shaders' second build (RS_BINDLESS_TEXTURES, cmake/EmbedShaders.cmake), which
+    // declares the descriptor-indexing capabilities a device without them must never be given.
+    pipeline_ = std::make_unique<ComputePipeline>(
+        context, bindless_ ? integrator + "_bindless" : integrator, bindings, std::uint32_t(sizeof(gpu::DispatchParams)),
+        specialization_with(integrator_specialization(scene), windows_),
+        bindless_ ? std::max<std::uint32_t>(1u, std::uint32_t(bindless_->descriptors().size())) : 0u,
+        storage_window_descriptor_counts(gpu::RS_BINDING_COUNT));
+    if (bindless_)
+        pipeline_->bind_sampled_images(bindless_->descriptors());
     pipeline_->bind_buffer(gpu::RS_BINDING_FRAME, frame_buffer_);
-    pipeline_->bind_buffer(gpu::RS_BINDING_NODES, nodes_);
-    pipeline_->bind_buffer(gpu::RS_BINDING_TRIANGLES, triangles_);
-    pipeline_->bind_buffer(gpu::RS_BINDING_SHADING, shading_);
+    bind_storage_windows(*pipeline_, gpu::RS_BINDING_NODES, nodes_, sizeof(gpu::BvhNode), windows_.node_shift);
+    bind_storage_windows(*pipeline_, gpu::RS_BINDING_TRIANGLES, triangles_, sizeof(gpu::Triangle), windows_.primitive_shift);
+    bind_storage_windows(*pipeline_, gpu::RS_BINDING_SHADING, shading_, sizeof(gpu::TriangleShading), windows_.primitive_shift);
     pipeline_->bind_buffer(gpu::RS_BINDING_MATERIALS, materials_);
     pipeline_->bind_buffer(gpu::RS_BINDING_LIGHTS, lights_);
     pipeline_->bind_buffer(gpu::RS_BINDING_EMITTERS, emitters_);
     pipeline_->bind_buffer(gpu::RS_BINDING_ENVIRONMENT, environment_);
     pipeline_->bind_buffer(gpu::RS_BINDING_TEXTURES, texture_records_);
     pipeline_->bind_buffer(gpu::RS_BINDING_TEXELS, texels_);
-    pipeline_->bind_buffer(gpu::RS_BINDING_TEXCOORDS, texcoords_);
+    bind_storage_windows(*pipeline_, gpu::RS_BINDING_TEXCOORDS, texcoords_, sizeof(gpu::TriangleTexcoords),
+                         windows_.primitive_shift);
     pipeline_->bind_buffer(gpu::RS_BINDING_INSTANCES, instances_);
     allocate_accumulation(frame);
     pipeline_->bind_buffer(gpu::RS_BINDING_COUNTERS, counters_);
@@ -81,15 +105,20 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
     restart(frame);
 }
 
+Renderer::~Renderer() = default;
+
 std::vector<Renderer::DeviceBuffer> Renderer::device_buffers() const
 {
-    return {{"frame", frame_buffer_.size()},         {"nodes", nodes_.size()},
+    std::vector<DeviceBuffer> buffers{{"frame", frame_buffer_.size()},         {"nodes", nodes_.size()},
             {"triangles", triangles_.size()},        {"shading", shading_.size()},
             {"texcoords", texcoords_.size()},        {"instances", instances_.size()},
             {"materials", materials_.size()},        {"lights", lights_.size()},
             {"emitters", emitters_.size()},          {"environment", environment_.size()},
             {"texture records", texture_records_.size()}, {"texels", texels_.size()},
             {"accumulation", accumulation_ ? accumulation_->size() : 0}, {"counters", counters_.size()}};
+    if (bindless_)
+        buffers.push_back({"texture images", bindless_->image_bytes()});
+    return buffers;
 }
 
 void Renderer::restart(const gpu::FrameParams& frame)

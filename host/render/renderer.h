@@ -15,6 +15,8 @@
 #include "gpu/vulkan_context.h"
 #include "image/image.h"
 #include "packed/packed_scene.h"
+#include "render/storage_windows.h"
+#include "render/texture_path.h"
 
 namespace rs {
 
@@ -30,10 +32,17 @@ struct RenderCounts {
     std::uint64_t dropped_rays = 0; // whitted: ray-tree branches dropped from a full ray stack
 };
 
+class BindlessTextures;
+
 class Renderer {
 public:
+    // `textures` chooses how the shaders read textures (render/texture_path.h, docs/textures.md).
+    // window_bytes > 0 caps the storage windows of nodes and primitives below the device's
+    // maxStorageBufferRange (render/storage_windows.h), so that tests see a small scene span several.
     Renderer(const VulkanContext& context, const PackedScene& scene, const std::string& integrator,
-             const gpu::FrameParams& frame);
+             const gpu::FrameParams& frame, TexturePath textures = TexturePath::automatic,
+             std::uint64_t window_bytes = 0);
+    ~Renderer();
 
     // Clears the accumulation and takes new frame constants: camera, settings, and image size (a larger
     // image than any before reallocates the accumulation buffer).
@@ -55,6 +64,8 @@ public:
     // the next restart. Writes to it are complete when add_samples* return.
     const Buffer& accumulation() const { return *accumulation_; }
     double gpu_seconds() const { return gpu_seconds_; }
+    TexturePath texture_path() const { return texture_path_; } // buffers or bindless, as resolved
+    const BindlessTextures* bindless_textures() const { return bindless_.get(); } // null on the buffer path
 
     Image mean() const; // the accumulated mean radiance per pixel
     RenderCounts counts() const;
@@ -72,7 +83,10 @@ public:
 private:
     const VulkanContext& context_;
     gpu::FrameParams frame_;
+    TexturePath texture_path_;
+    std::unique_ptr<BindlessTextures> bindless_; // images and samplers of the bindless path
     Buffer frame_buffer_;
+    StorageWindows windows_; // how nodes_, triangles_, shading_ and texcoords_ are bound
     Buffer nodes_;
     Buffer triangles_;
     Buffer shading_;

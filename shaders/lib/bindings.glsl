@@ -4,11 +4,10 @@
 
 #include "shared/layout.h"
 #include "shared/texture_layout.h"
+// Nodes, triangles, shading normals and texture coordinates: read through load_node() etc. (windows).
+#include "lib/storage_windows.glsl"
 
 layout(std140, set = 0, binding = RS_BINDING_FRAME) uniform FrameBlock { FrameParams frame; };
-layout(std430, set = 0, binding = RS_BINDING_NODES) readonly buffer NodeBlock { BvhNode nodes[]; };
-layout(std430, set = 0, binding = RS_BINDING_TRIANGLES) readonly buffer TriangleBlock { Triangle triangles[]; };
-layout(std430, set = 0, binding = RS_BINDING_SHADING) readonly buffer ShadingBlock { TriangleShading shading[]; };
 layout(std430, set = 0, binding = RS_BINDING_MATERIALS) readonly buffer MaterialBlock { Material materials[]; };
 layout(std430, set = 0, binding = RS_BINDING_LIGHTS) readonly buffer LightBlock { Light lights[]; };
 layout(std430, set = 0, binding = RS_BINDING_ACCUMULATION) buffer AccumulationBlock { vec4 accumulation[]; };
@@ -17,7 +16,6 @@ layout(std430, set = 0, binding = RS_BINDING_EMITTERS) readonly buffer EmitterBl
 layout(std430, set = 0, binding = RS_BINDING_ENVIRONMENT) readonly buffer EnvironmentBlock { vec4 environment_map[]; };
 layout(std430, set = 0, binding = RS_BINDING_TEXTURES) readonly buffer TextureRecordBlock { TextureRecord texture_records[]; };
 layout(std430, set = 0, binding = RS_BINDING_TEXELS) readonly buffer TexelBlock { uint texels[]; };
-layout(std430, set = 0, binding = RS_BINDING_TEXCOORDS) readonly buffer TexcoordBlock { TriangleTexcoords texcoords[]; };
 layout(std430, set = 0, binding = RS_BINDING_INSTANCES) readonly buffer InstanceBlock { Instance instances[]; };
 layout(push_constant) uniform DispatchBlock { DispatchParams dispatch; };
 

@@ -60,7 +60,7 @@ void sample_primitive_point(Triangle prim, vec2 u, out vec3 position, out vec3 n
 EmitterSample sample_emitter_point(uint k, vec2 u)
 {
     Emitter e = emitters[k];
-    Triangle tri = triangles[e.primitive];
+    Triangle tri = load_triangle(e.primitive);
     EmitterSample s;
     sample_primitive_point(tri, u, s.position, s.normal);
     Material m = materials[tri.material];

@@ -12,7 +12,7 @@
 #include "lib/texture_sampling.glsl"
 #include "shared/hit_filter.h"
 
-// tri: triangles[primitive]; bary: the intersection's barycentric weights (or shape coordinates); origin,
+// tri: load_triangle(primitive); bary: the intersection's barycentric weights (or shape coordinates); origin,
 // direction: the ray as traversed.
 bool hit_exists(Triangle tri, uint primitive, vec3 bary, vec3 origin, vec3 direction)
 {
@@ -24,7 +24,7 @@ bool hit_exists(Triangle tri, uint primitive, vec3 bary, vec3 origin, vec3 direc
     float alpha = materials[tri.material].base_color.a;
     uint t = materials[tri.material].textures.x;
     if (rs_textures && t < uint(texture_records.length()) && (tri.flags & RS_PRIMITIVE_KIND_MASK) == RS_PRIMITIVE_TRIANGLE) {
-        TriangleTexcoords tc = texcoords[primitive];
+        TriangleTexcoords tc = load_texcoords(primitive);
         alpha *= sample_texture(t, tc.t0 * bary.x + tc.t1 * bary.y + tc.t2 * bary.z).a;
     }
     return alpha_covers(flags.x, flags.y, alpha, stochastic_alpha_hash(origin, direction, primitive));

@@ -31,7 +31,7 @@ float pixel_spread_angle() { return atan(2.0 * length(frame.camera_up.xyz) / flo
 // direction: the ray's direction (towards the surface).
 Surface surface_at(Hit hit, vec3 direction)
 {
-    Triangle tri = triangles[hit.triangle];
+    Triangle tri = load_triangle(hit.triangle);
     Surface s;
     // Interpolated or reprojected onto the primitive (shared/intersect_shapes.h): more accurate than
     // origin + t * direction for the offset that follows (Wächter and Binder, Ray Tracing Gems, ch. 6).
@@ -47,7 +47,7 @@ Surface surface_at(Hit hit, vec3 direction)
         ns = ng;
     }
     if ((tri.flags & RS_TRIANGLE_HAS_NORMALS) != 0u) {
-        TriangleShading sh = shading[hit.triangle];
+        TriangleShading sh = load_shading(hit.triangle);
         vec3 n0 = sh.n0.xyz, n1 = sh.n1.xyz, n2 = sh.n2.xyz;
         vec4 t0 = decode_tangent(sh.n0.w), t1 = decode_tangent(sh.n1.w), t2 = decode_tangent(sh.n2.w);
         if (hit.instance != 0u) {
@@ -95,7 +95,7 @@ Surface surface_at(Hit hit, vec3 direction)
     s.cone_cosine = abs(dot(ng, direction));
     s.texcoords = vec4(0.0);
     if ((tri.flags & RS_PRIMITIVE_KIND_MASK) == RS_PRIMITIVE_TRIANGLE) {
-        TriangleTexcoords tc = texcoords[hit.triangle];
+        TriangleTexcoords tc = load_texcoords(hit.triangle);
         s.texcoords = tc.t0 * hit.bary.x + tc.t1 * hit.bary.y + tc.t2 * hit.bary.z;
     }
     return s;

@@ -5,10 +5,23 @@
 // (i + 1/2) / size, as OpenGL's GL_LINEAR), or the texel the point lies in for magFilter NEAREST; wrap modes
 // per axis. Between levels: linear in the level of detail (trilinear, OpenGL 4.6, 8.14.2's
 // LINEAR_MIPMAP_LINEAR). A level of detail <= 0 is magnification: level 0 with the sampler's magFilter.
+//
+// Built with RS_BINDLESS_TEXTURES (the *_bindless shaders, cmake/EmbedShaders.cmake), the same functions read
+// an array of combined image samplers instead (render/bindless_textures.h): TextureRecord::image.x is then
+// the element, the image holds the same levels, and its sampler the same wrap modes and magFilter with
+// LINEAR_MIPMAP_LINEAR minification, so textureLod at the same level of detail filters as the code below
+// (Vulkan 1.3, 16.5.7 "Scale Factor Operation, LOD Operation and Image Level(s) Selection": lambda <= 0 is
+// magnification with magFilter, above it trilinear between levels floor(lambda) and floor(lambda) + 1, clamped
+// to the last level), up to the hardware's filter weight precision (docs/textures.md).
 #ifndef RAYSTACK_LIB_TEXTURE_SAMPLING_GLSL
 #define RAYSTACK_LIB_TEXTURE_SAMPLING_GLSL
 
 #include "lib/bindings.glsl"
+
+#ifdef RS_BINDLESS_TEXTURES
+#extension GL_EXT_nonuniform_qualifier : require
+layout(set = 1, binding = 0) uniform sampler2D texture_images[];
+#endif
 
 // A texel index i on an axis of n texels under a wrap mode (3.8.4.2; OpenGL 4.6, 8.14.2).
 int wrap_texel(int i, int n, uint mode)
@@ -79,6 +92,22 @@ vec4 sample_level(TextureRecord r, uint level, vec2 st, bool nearest)
                mix(texel(l, bits, x0, y0 + 1), texel(l, bits, x0 + 1, y0 + 1), f.x), f.y);
 }
 
+#ifdef RS_BINDLESS_TEXTURES
+
+// The element may differ between invocations of a subgroup: nonuniformEXT (GL_EXT_nonuniform_qualifier).
+vec4 bindless_lookup(TextureRecord r, vec2 st, float lod)
+{
+    if (!(st.x == st.x) || !(st.y == st.y))
+        st = vec2(0.0); // as the buffer path: a NaN coordinate reads texel (0, 0)'s neighbourhood, not garbage
+    return textureLod(texture_images[nonuniformEXT(r.image.x)], st, lod > 0.0 ? lod : 0.0);
+}
+
+vec4 sample_texture_at(TextureRecord r, vec2 st) { return bindless_lookup(r, st, 0.0); }
+
+vec4 sample_texture_lod(TextureRecord r, vec2 st, float lod) { return bindless_lookup(r, st, lod); }
+
+#else
+
 // Level 0 with the sampler's magFilter: what a texture shows close up.
 vec4 sample_texture_at(TextureRecord r, vec2 st)
 {
@@ -100,6 +129,8 @@ vec4 sample_texture_lod(TextureRecord r, vec2 st, float lod)
         return a;
     return mix(a, sample_level(r, l0 + 1u, st, false), f);
 }
+
+#endif // RS_BINDLESS_TEXTURES
 
 // Record `index` at level 0, at the interpolated texture coordinates of a hit.
 vec4 sample_texture(uint index, vec4 texcoords)

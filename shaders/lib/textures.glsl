@@ -22,10 +22,10 @@
 // shapes and a zero cone give level 0.
 float texture_lod(TextureRecord r, Surface s)
 {
-    Triangle tri = triangles[s.primitive];
+    Triangle tri = load_triangle(s.primitive);
     if (!(s.cone_width > 0.0) || (tri.flags & RS_PRIMITIVE_KIND_MASK) != RS_PRIMITIVE_TRIANGLE)
         return 0.0;
-    TriangleTexcoords tc = texcoords[s.primitive];
+    TriangleTexcoords tc = load_texcoords(s.primitive);
     vec2 a = texture_coordinate(r, tc.t0), b = texture_coordinate(r, tc.t1), c = texture_coordinate(r, tc.t2);
     float t_a = float(r.image.y) * float(r.image.z) * abs((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
     float p_a = length(cross(instance_vector_to_world(s.instance, tri.v1 - tri.v0),
@@ -66,8 +66,8 @@ void derive_classic_terms(inout Material m)
 // downwards in the image while the map's green axis points up. False when the triangle has no texture area.
 bool triangle_tangent_frame(Surface s, TextureRecord r, vec3 n, out vec3 t, out vec3 b)
 {
-    Triangle tri = triangles[s.primitive];
-    TriangleTexcoords tc = texcoords[s.primitive];
+    Triangle tri = load_triangle(s.primitive);
+    TriangleTexcoords tc = load_texcoords(s.primitive);
     vec2 st0 = texture_coordinate(r, tc.t0), st1 = texture_coordinate(r, tc.t1), st2 = texture_coordinate(r, tc.t2);
     vec3 dp1 = instance_vector_to_world(s.instance, tri.v1 - tri.v0);
     vec3 dp2 = instance_vector_to_world(s.instance, tri.v2 - tri.v0);

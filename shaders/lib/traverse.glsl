@@ -51,7 +51,8 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
     vec3 direction = world_direction;
     WatertightRay wr = watertight_ray(origin, direction);
     vec3 inv_dir = safe_inverse(direction);
-    if (intersect_box(origin, inv_dir, nodes[0].bounds_min, nodes[0].bounds_max, t_min, t_max) < 0.0)
+    BvhNode root = load_node(0u); // every node read goes through lib/storage_windows.glsl
+    if (intersect_box(origin, inv_dir, root.bounds_min, root.bounds_max, t_min, t_max) < 0.0)
         return false;
 
     const uint no_base = 0xFFFFFFFFu;
@@ -63,7 +64,7 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
     uint node = 0u;
     bool found = false;
     while (true) {
-        BvhNode n = nodes[node];
+        BvhNode n = load_node(node);
         if (rs_two_level && n.count > 0u && !in_blas) {
             instance = n.first;
             origin = affine_point(instances[instance].world_to_object, world_origin);
@@ -77,7 +78,7 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
         }
         if (n.count > 0u) {
             for (uint i = n.first; i < n.first + n.count; ++i) {
-                Triangle tri = triangles[i];
+                Triangle tri = load_triangle(i);
                 float t;
                 vec3 bary;
                 bool intersected = rs_analytic ? intersect_primitive(wr, origin, direction, tri, t_min, hit.t, t, bary)
@@ -96,8 +97,9 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
         } else {
             uint left = node + 1u;
             uint right = n.first;
-            float t_left = intersect_box(origin, inv_dir, nodes[left].bounds_min, nodes[left].bounds_max, t_min, hit.t);
-            float t_right = intersect_box(origin, inv_dir, nodes[right].bounds_min, nodes[right].bounds_max, t_min, hit.t);
+            BvhNode l = load_node(left), r = load_node(right);
+            float t_left = intersect_box(origin, inv_dir, l.bounds_min, l.bounds_max, t_min, hit.t);
+            float t_right = intersect_box(origin, inv_dir, r.bounds_min, r.bounds_max, t_min, hit.t);
             if (t_left >= 0.0 && t_right >= 0.0) {
                 bool left_first = t_left <= t_right;
                 stack[stack_size++] = left_first ? right : left;

@@ -50,7 +50,8 @@ RS_CONST(uint, RS_TEXTURE_MAX_LEVELS, 16u);  // enough for 32768 texels a side
 // with uv the interpolated TEXCOORD_n: KHR_texture_transform's T * R * S as the two rows of a 2x3 matrix
 // (identity without the extension).
 struct TextureRecord {
-    uvec4 image;           // x: index of level 0's first texel in the texel buffer; y: width; z: height (of level 0);
+    uvec4 image;           // x: index of level 0's first texel in the texel buffer (on the bindless path,
+                           // render/bindless_textures.h: the element of the image array); y: width; z: height (of level 0);
                            // w: RS_TEXTURE_* bits and the level count
     vec4 transform_u; // xyz: first row of the transform; w: normalTexture.scale
     vec4 transform_v; // xyz: second row; w unused

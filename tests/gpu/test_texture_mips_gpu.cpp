@@ -77,7 +77,10 @@ Scene textured_quad(bool textured, glm::vec3 corner, glm::vec3 u, glm::vec3 v, g
 Image render(VulkanContext& context, const Scene& scene, std::uint32_t size)
 {
     PackedScene packed = pack_scene(scene);
-    Renderer renderer(context, packed, "raycast", make_frame_params(*scene.camera, packed, size, size, 1u, false));
+    // The buffer path, whose float filtering these tolerances are for (BindlessTexturesGpu.* checks the
+    // hardware's, which `auto` would pick on a device with descriptor indexing).
+    Renderer renderer(context, packed, "raycast", make_frame_params(*scene.camera, packed, size, size, 1u, false),
+                      TexturePath::buffers);
     renderer.add_samples(1);
     return renderer.mean();
 }

@@ -35,11 +35,13 @@ inline void add_quad_light_and_camera(Scene& scene, glm::vec3 light_direction)
     scene.camera = camera;
 }
 
-// One sample per pixel of `integrator` on the GPU.
+// One sample per pixel of `integrator` on the GPU. The buffer texture path unless told otherwise: these
+// checks hold the shader's float filtering to float tolerances, where a device's hardware filtering (the
+// bindless path that `auto` takes on Mesa 25) has 8-bit weights; BindlessTexturesGpu.* checks that path.
 inline Image render_once(const VulkanContext& context, const PackedScene& packed, const std::string& integrator,
-                         const gpu::FrameParams& frame)
+                         const gpu::FrameParams& frame, TexturePath textures = TexturePath::buffers)
 {
-    Renderer renderer(context, packed, integrator, frame);
+    Renderer renderer(context, packed, integrator, frame, textures);
     renderer.add_samples(1);
     return renderer.mean();
 }

@@ -1,0 +1,123 @@
+#include "render/storage_windows.h"
+
+#include <algorithm>
+#include <bit>
+#include <cstdio>
+
+#include "gpu/vk_check.h"
+#include "render/renderer.h"
+#include "shared/layout.h"
+#include "shared/storage_windows.h"
+
+namespace rs {
+
+namespace {
+
+std::string mib(std::uint64_t bytes)
+{
+    char text[32];
+    if (bytes < 1024 * 1024)
+        std::snprintf(text, sizeof(text), "%.1f KiB", double(bytes) / 1024.0);
+    else
+        std::snprintf(text, sizeof(text), "%.1f MiB", double(bytes) / (1024.0 * 1024.0));
+    return text;
+}
+
+struct Limits {
+    std::uint64_t range = 0;          // maxStorageBufferRange
+    std::uint64_t alignment = 0;      // minStorageBufferOffsetAlignment
+    std::uint64_t allocation = 0;     // maxMemoryAllocationSize (Vulkan 1.1 core, VkPhysicalDeviceMaintenance3Properties)
+};
+
+Limits limits_of(const VulkanContext& context)
+{
+    VkPhysicalDeviceMaintenance3Properties m3{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
+    VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &m3};
+    vkGetPhysicalDeviceProperties2(context.physical_device(), &props);
+    return {props.properties.limits.maxStorageBufferRange, std::max<VkDeviceSize>(props.properties.limits.minStorageBufferOffsetAlignment, 1),
+            m3.maxMemoryAllocationSize};
+}
+
+// log2 of the most elements of `element_bytes` a window of at most `bytes` holds, a power of two so that the
+// shader splits an index with a shift and a mask; each window's offset, a multiple of the window's bytes,
+// must be a multiple of minStorageBufferOffsetAlignment (a power of two, at most 256: Vulkan 1.2, table 53).
+std::uint32_t window_shift(std::uint64_t bytes, std::size_t element_bytes, std::uint64_t alignment, const char* what)
+{
+    const std::uint64_t elements = bytes / element_bytes;
+    if (elements == 0)
+        throw DeviceLimitError(std::string("a storage window of ") + std::to_string(bytes) + " bytes holds no " + what);
+    std::uint32_t shift = std::min<std::uint32_t>(std::uint32_t(std::bit_width(elements) - 1), 31u);
+    if (((std::uint64_t(element_bytes) << shift) % alignment) != 0)
+        throw DeviceLimitError(std::string("a storage window of 2^") + std::to_string(shift) + " " + what + " is not a multiple of " +
+                               "the device's minStorageBufferOffsetAlignment of " + std::to_string(alignment) + " bytes");
+    return shift;
+}
+
+void check_array(const VulkanContext& context, const Limits& limits, std::uint64_t count, std::size_t element_bytes,
+                 std::uint32_t shift, const char* what)
+{
+    const std::uint64_t bytes = count * element_bytes;
+    const std::uint64_t window = std::uint64_t(element_bytes) << shift;
+    const std::string scene = std::string("the scene's ") + what + " (" + std::to_string(count) + ") need " + mib(bytes);
+    if (count > (std::uint64_t(gpu::RS_STORAGE_WINDOWS) << shift))
+        throw DeviceLimitError(scene + ", over " + std::to_string(gpu::RS_STORAGE_WINDOWS) + " storage windows of " + mib(window) +
+                               " (the device's maxStorageBufferRange is " + mib(limits.range) + ", " + context.info().name + ")");
+    if (limits.allocation > 0 && bytes > limits.allocation)
+        throw DeviceLimitError(scene + ", over the device's maxMemoryAllocationSize of " + mib(limits.allocation) + " (" +
+                               context.info().name + ")");
+    if (context.info().device_local_bytes > 0 && bytes > context.info().device_local_bytes)
+        throw DeviceLimitError(scene + ", over the device's " + mib(context.info().device_local_bytes) +
+                               " of device-local memory (" + context.info().name + ")");
+}
+
+} // namespace
+
+std::vector<std::uint32_t> specialization_with(std::vector<std::uint32_t> traversal, const StorageWindows& windows)
+{
+    if (traversal.size() != gpu::RS_SPEC_WINDOWED)
+        throw GpuError("specialization: " + std::to_string(traversal.size()) + " traversal constants, expected " +
+                       std::to_string(gpu::RS_SPEC_WINDOWED));
+    traversal.resize(gpu::RS_SPEC_WINDOWS_END, 0u);
+    traversal[gpu::RS_SPEC_WINDOWED] = windows.windowed ? 1u : 0u;
+    traversal[gpu::RS_SPEC_NODE_WINDOW_SHIFT] = windows.node_shift;
+    traversal[gpu::RS_SPEC_PRIMITIVE_WINDOW_SHIFT] = windows.primitive_shift;
+    return traversal;
+}
+
+StorageWindows plan_storage_windows(const VulkanContext& context, std::uint64_t nodes, std::uint64_t primitives,
+                                    std::uint64_t window_bytes)
+{
+    const Limits limits = limits_of(context);
+    const std::uint64_t bytes = window_bytes > 0 ? std::min(window_bytes, limits.range) : limits.range;
+    StorageWindows w;
+    w.node_shift = window_shift(bytes, sizeof(gpu::BvhNode), limits.alignment, "BVH nodes");
+    w.primitive_shift = window_shift(bytes, sizeof(gpu::Triangle), limits.alignment, "triangles");
+    static_assert(sizeof(gpu::TriangleShading) == sizeof(gpu::Triangle) && sizeof(gpu::TriangleTexcoords) == sizeof(gpu::Triangle),
+                  "the primitive arrays share one window size");
+    check_array(context, limits, nodes, sizeof(gpu::BvhNode), w.node_shift, "BVH nodes");
+    check_array(context, limits, primitives, sizeof(gpu::Triangle), w.primitive_shift, "triangles");
+    w.windowed = nodes > (std::uint64_t(1) << w.node_shift) || primitives > (std::uint64_t(1) << w.primitive_shift);
+    return w;
+}
+
+void bind_storage_windows(ComputePipeline& pipeline, std::uint32_t binding, const Buffer& buffer, std::size_t element_bytes,
+                          std::uint32_t shift)
+{
+    const VkDeviceSize window = VkDeviceSize(element_bytes) << shift;
+    for (std::uint32_t w = 0; w < gpu::RS_STORAGE_WINDOWS; ++w) {
+        VkDeviceSize offset = VkDeviceSize(w) * window;
+        if (offset >= buffer.size())
+            offset = 0;
+        pipeline.bind_buffer_range(binding, w, buffer, offset, std::min(window, buffer.size() - offset));
+    }
+}
+
+std::vector<std::uint32_t> storage_window_descriptor_counts(std::uint32_t binding_count)
+{
+    std::vector<std::uint32_t> counts(binding_count, 1u);
+    for (std::uint32_t b : {gpu::RS_BINDING_NODES, gpu::RS_BINDING_TRIANGLES, gpu::RS_BINDING_SHADING, gpu::RS_BINDING_TEXCOORDS})
+        counts.at(b) = gpu::RS_STORAGE_WINDOWS;
+    return counts;
+}
+
+} // namespace rs

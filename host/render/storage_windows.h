@@ -1,0 +1,47 @@
+// Binding arrays larger than one storage-buffer descriptor can address (maxStorageBufferRange: 128 MiB on
+// lavapipe) as RS_STORAGE_WINDOWS windows of the same buffer (shared/storage_windows.h explains the
+// scheme, lib/storage_windows.glsl reads them): BVH nodes, triangles, shading normals and texture
+// coordinates, which grow with the scene (a 4M-triangle soup needs ~190 MB of triangles and ~240 MB of
+// nodes). Every other array stays below one window or is refused with a DeviceLimitError.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "gpu/buffer.h"
+#include "gpu/compute_pipeline.h"
+#include "gpu/vulkan_context.h"
+
+namespace rs {
+
+struct StorageWindows {
+    std::uint32_t node_shift = 0;      // log2 of the BvhNodes per window
+    std::uint32_t primitive_shift = 0; // log2 of the primitives per window (Triangle, TriangleShading, TriangleTexcoords)
+    bool windowed = false;             // some array spans more than one window
+};
+
+// The kernel's specialization constants: traversal_specialization's values (IDs 0 .. RS_SPEC_COUNT - 1,
+// host/packed/packed_scene.h) followed by the windows' (RS_SPEC_WINDOWED .. RS_SPEC_WINDOWS_END - 1).
+std::vector<std::uint32_t> specialization_with(std::vector<std::uint32_t> traversal, const StorageWindows& windows);
+
+// The windows for `nodes` BvhNodes and `primitives` primitives on this device: each window the largest
+// power-of-two count of elements within the device's maxStorageBufferRange, or within `window_bytes` when
+// that is not 0 (tests force small windows so that a small scene spans several). Throws DeviceLimitError
+// (render/renderer.h) naming the array, the scene's size and the limit when an array needs more than
+// RS_STORAGE_WINDOWS windows or is over the device's maxMemoryAllocationSize or device-local memory.
+StorageWindows plan_storage_windows(const VulkanContext& context, std::uint64_t nodes, std::uint64_t primitives,
+                                    std::uint64_t window_bytes = 0);
+
+// Binds a buffer of elements of `element_bytes` (BvhNode: windows.node_shift; the primitive arrays:
+// windows.primitive_shift) to the RS_STORAGE_WINDOWS descriptors of `binding`. Windows past the end of
+// the buffer repeat the first (valid, never read).
+void bind_storage_windows(ComputePipeline& pipeline, std::uint32_t binding, const Buffer& buffer,
+                          std::size_t element_bytes, std::uint32_t shift);
+
+// Descriptor counts per binding for ComputePipeline: RS_STORAGE_WINDOWS at the four windowed bindings of
+// shared/layout.h, 1 elsewhere, for a set of `binding_count` bindings.
+std::vector<std::uint32_t> storage_window_descriptor_counts(std::uint32_t binding_count);
+
+} // namespace rs

@@ -1,0 +1,51 @@
+// The per-node and per-primitive arrays (BvhNode[], Triangle[], TriangleShading[], TriangleTexcoords[]),
+// each bound as RS_STORAGE_WINDOWS windows of one buffer (shared/storage_windows.h), and the one accessor
+// per array that every shader reads them through: load_node, load_triangle, load_shading, load_texcoords.
+// A scene whose arrays all fit one window (the host sets RS_SPEC_WINDOWED false) gets a kernel whose
+// accessors are the single direct load they replace; only larger scenes pay for choosing a window.
+#ifndef RAYSTACK_LIB_STORAGE_WINDOWS_GLSL
+#define RAYSTACK_LIB_STORAGE_WINDOWS_GLSL
+
+#include "shared/layout.h"
+#include "shared/storage_windows.h"
+#include "shared/texture_layout.h"
+
+// Off by default: a kernel the host does not specialise reads window 0 only, right for every scene that
+// fits one descriptor. The shifts matter only when windowed (the host's values, from the device's limit).
+layout(constant_id = RS_SPEC_WINDOWED) const bool rs_windowed = false;
+layout(constant_id = RS_SPEC_NODE_WINDOW_SHIFT) const uint rs_node_window_shift = 22u;
+layout(constant_id = RS_SPEC_PRIMITIVE_WINDOW_SHIFT) const uint rs_primitive_window_shift = 21u;
+
+layout(std430, set = 0, binding = RS_BINDING_NODES) readonly buffer NodeBlock { BvhNode nodes[]; }
+node_windows[RS_STORAGE_WINDOWS];
+layout(std430, set = 0, binding = RS_BINDING_TRIANGLES) readonly buffer TriangleBlock { Triangle triangles[]; }
+triangle_windows[RS_STORAGE_WINDOWS];
+layout(std430, set = 0, binding = RS_BINDING_SHADING) readonly buffer ShadingBlock { TriangleShading shading[]; }
+shading_windows[RS_STORAGE_WINDOWS];
+layout(std430, set = 0, binding = RS_BINDING_TEXCOORDS) readonly buffer TexcoordBlock { TriangleTexcoords texcoords[]; }
+texcoord_windows[RS_STORAGE_WINDOWS];
+
+// The window of element i is not uniform (neighbouring rays visit different nodes), so it selects among
+// constant indices rather than indexing the descriptor array, which would need
+// shaderStorageBufferArrayNonUniformIndexing (descriptor indexing). One branch per window.
+#define RS_WINDOWED_LOAD(windows, member, i, shift)                                                          \
+    if (!rs_windowed)                                                                                         \
+        return windows[0].member[i];                                                                          \
+    uint w = (i) >> (shift);                                                                                  \
+    uint j = (i) & ((1u << (shift)) - 1u);                                                                    \
+    if (w == 0u)                                                                                              \
+        return windows[0].member[j];                                                                          \
+    if (w == 1u)                                                                                              \
+        return windows[1].member[j];                                                                          \
+    if (w == 2u)                                                                                              \
+        return windows[2].member[j];                                                                          \
+    return windows[3].member[j];
+
+BvhNode load_node(uint i) { RS_WINDOWED_LOAD(node_windows, nodes, i, rs_node_window_shift) }
+Triangle load_triangle(uint i) { RS_WINDOWED_LOAD(triangle_windows, triangles, i, rs_primitive_window_shift) }
+TriangleShading load_shading(uint i) { RS_WINDOWED_LOAD(shading_windows, shading, i, rs_primitive_window_shift) }
+TriangleTexcoords load_texcoords(uint i) { RS_WINDOWED_LOAD(texcoord_windows, texcoords, i, rs_primitive_window_shift) }
+
+#undef RS_WINDOWED_LOAD
+
+#endif

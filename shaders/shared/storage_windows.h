@@ -1,0 +1,38 @@
+// Arrays larger than one descriptor can address (maxStorageBufferRange: 128 MiB on lavapipe, 4 GiB on most
+// GPUs) are bound as windows: the same VkBuffer through RS_STORAGE_WINDOWS descriptors of one binding,
+// descriptor w covering elements [w << shift, (w + 1) << shift). Element i is element i & mask of window
+// i >> shift, so the shader picks the window with a shift and a mask and every index into the descriptor
+// array is a compile-time constant: core Vulkan 1.2, without descriptor indexing (which Mesa 22.3 lacks)
+// or non-uniform indexing of descriptor arrays. The windowed arrays are the per-node and per-primitive
+// ones (BvhNode[], Triangle[], TriangleShading[], TriangleTexcoords[]); lib/storage_windows.glsl reads
+// them and host/gpu/storage_windows.h binds them. Valid C++ and GLSL like shared/layout.h.
+#ifndef RAYSTACK_SHADERS_SHARED_STORAGE_WINDOWS_H
+#define RAYSTACK_SHADERS_SHARED_STORAGE_WINDOWS_H
+
+#include "shared/layout.h"
+
+#ifdef __cplusplus
+namespace rs::gpu {
+#define RS_CONST(type, name, value) inline constexpr type name = value
+#else
+#define RS_CONST(type, name, value) const type name = value
+#endif
+
+// Descriptors per windowed binding (lib/storage_windows.glsl has one branch per window): with lavapipe's
+// 128 MiB, 4 windows hold 16M nodes (2^22 per window) and 8M primitives (2^21 48-byte records per window).
+RS_CONST(uint, RS_STORAGE_WINDOWS, 4u);
+
+// Specialization constant IDs after the traversal's (shared/layout.h), so that one added there moves these
+// along; traversal_specialization (host/packed/packed_scene.h) gives their values.
+RS_CONST(uint, RS_SPEC_WINDOWED, RS_SPEC_COUNT);                   // bool: some array spans several windows
+RS_CONST(uint, RS_SPEC_NODE_WINDOW_SHIFT, RS_SPEC_COUNT + 1u);      // log2 of the BvhNodes per window
+RS_CONST(uint, RS_SPEC_PRIMITIVE_WINDOW_SHIFT, RS_SPEC_COUNT + 2u); // log2 of the primitives per window
+RS_CONST(uint, RS_SPEC_WINDOWS_END, RS_SPEC_COUNT + 3u);            // one past the last of these IDs
+
+#ifdef __cplusplus
+static_assert(RS_STORAGE_WINDOWS == 4, "lib/storage_windows.glsl has one branch per window");
+} // namespace rs::gpu
+#endif
+
+#undef RS_CONST
+#endif

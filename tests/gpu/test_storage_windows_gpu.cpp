@@ -1,0 +1,186 @@
+// Storage windows (shared/storage_windows.h, render/storage_windows.h): arrays over maxStorageBufferRange are
+// bound as several descriptors of one buffer and read through lib/storage_windows.glsl's accessors. The
+// device's windows (128 MiB on lavapipe) need scenes of millions of triangles, so these tests force small
+// windows (a few hundred nodes and triangles each) on small scenes, then check the windowed kernels against
+// independent answers: the bench kernel's closest and any-hit rays against the CPU traversal (host/bvh) and
+// brute force over every triangle; renders through windows against renders without them (the same kernels
+// but for the loads, so the images must be equal).
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "bench/agreement.h"
+#include "bench/bench_scenes.h"
+#include "bench/cpu_tracer.h"
+#include "bench/gpu_tracer.h"
+#include "bench/ray_batches.h"
+#include "bench/traced_scene.h"
+#include "bvh/bvh_traversal.h"
+#include "gpu/vulkan_context.h"
+#include "packed/packed_scene.h"
+#include "render/renderer.h"
+#include "render/storage_windows.h"
+#include "support/brute_force_trace.h"
+#include "support/instanced_scene.h"
+#include "support/test_scenes.h"
+
+namespace rs {
+namespace {
+
+// 2^10 triangles (48 bytes) and 2^10 nodes (32 bytes: 1536, rounded down to a power of two) per window.
+constexpr std::uint64_t kTraceWindowBytes = 1024 * 48;
+
+class StorageWindowsGpu : public ::testing::Test {
+protected:
+    VulkanContext context{ContextOptions{true, std::nullopt}};
+    void TearDown() override { EXPECT_EQ(context.validation_messages(), 0u) << "Vulkan validation messages"; }
+
+    // Traces `rays` through windows and expects the CPU traversal's answers, edge cases aside (rays at a
+    // shared edge may go either way when the shader compiler fuses multiply-adds), and for closest hits
+    // also brute force over every triangle.
+    void expect_windowed_agreement(const bench::BenchScene& scene, const std::vector<gpu::TraceRay>& rays, bool any_hit)
+    {
+        const bench::TracedScene traced = bench::prepare_scene(scene.positions, {});
+        bench::GpuTracer tracer(context, traced, bench::TraceBackend::bvh, kTraceWindowBytes);
+        const StorageWindows& w = tracer.storage_windows();
+        ASSERT_TRUE(w.windowed);
+        ASSERT_EQ(w.primitive_shift, 10u);
+        ASSERT_EQ(w.node_shift, 10u);
+        // The scene spans at least three windows of each array, so every window but possibly the last is read.
+        ASSERT_GT(traced.triangles.size(), 2u << w.primitive_shift);
+        ASSERT_GT(traced.bvh.nodes.size(), 2u << w.node_shift);
+        tracer.set_rays(rays);
+        tracer.trace(any_hit);
+        const std::vector<gpu::TraceHit> gpu_hits = tracer.hits();
+        const std::vector<gpu::TraceHit> cpu_hits = bench::trace_on_cpu(traced, rays, any_hit);
+        std::size_t hits = 0;
+        for (const gpu::TraceHit& h : cpu_hits)
+            hits += h.primitive != gpu::RS_TRACE_MISS;
+        EXPECT_GT(hits, rays.size() / 10) << "too few hits for the comparison to mean much";
+        EXPECT_LT(hits, rays.size()) << "every ray hit: misses are untested";
+        auto blockers = [&](std::size_t i) {
+            std::vector<gpu::TraceHit> found;
+            const gpu::TraceRay& r = rays[i];
+            if (const auto h = trace_closest(traced.bvh, traced.triangles, Ray{r.origin, r.direction, r.t_min, r.t_max}))
+                found.push_back({h->t, traced.triangles[h->triangle].source});
+            return found;
+        };
+        const bench::Agreement a = bench::compare_hits(rays, gpu_hits, cpu_hits, scene.positions, any_hit, blockers);
+        EXPECT_EQ(a.other, 0u) << a.summary();
+        EXPECT_EQ(a.ends, 0u) << a.summary();
+        EXPECT_EQ(a.ties, 0u) << a.summary();
+        EXPECT_LE(a.edges, rays.size() / 1000) << a.summary();
+
+        // Brute force: each ray against every triangle, independent of any BVH. Hits must name the same
+        // triangle at the same distance (up to the contraction of the last bits), misses must miss.
+        if (any_hit)
+            return;
+        std::size_t mismatches = 0;
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            const gpu::TraceRay& r = rays[i];
+            const std::optional<Hit> b = test::brute_force_closest(traced.triangles, Ray{r.origin, r.direction, r.t_min, r.t_max});
+            const std::uint32_t expected = b ? traced.triangles[b->triangle].source : gpu::RS_TRACE_MISS;
+            if (gpu_hits[i].primitive != expected || (b && std::abs(gpu_hits[i].t - b->t) > 1e-5f * std::max(1.0f, b->t)))
+                ++mismatches;
+        }
+        EXPECT_LE(mismatches, a.edges) << "rays that brute force decides otherwise, beyond the edge cases above";
+    }
+
+    Image render(const PackedScene& packed, const Camera& camera, const std::string& integrator, std::uint32_t spp,
+                 std::uint64_t window_bytes)
+    {
+        gpu::FrameParams frame = make_frame_params(camera, packed, 48, 36, 7u, spp > 1);
+        Renderer renderer(context, packed, integrator, frame, TexturePath::automatic, window_bytes);
+        renderer.add_samples(spp);
+        EXPECT_EQ(renderer.counts().nonfinite_samples, 0u);
+        return renderer.mean();
+    }
+
+    // The same scene rendered with windows of `window_bytes` and without: equal images.
+    void expect_render_through_windows(const Scene& scene, std::uint64_t window_bytes, const std::vector<std::string>& integrators)
+    {
+        const PackedScene packed = pack_scene(scene);
+        const StorageWindows w = plan_storage_windows(context, packed.bvh.nodes.size(), packed.triangles.size(), window_bytes);
+        ASSERT_TRUE(w.windowed) << packed.triangles.size() << " primitives, " << packed.bvh.nodes.size() << " nodes";
+        ASSERT_GT(packed.triangles.size(), 1u << w.primitive_shift);
+        for (const std::string& integrator : integrators) {
+            const std::uint32_t spp = integrator == "path" ? 4 : 1;
+            const Image direct = render(packed, *scene.camera, integrator, spp, 0);
+            const Image windowed = render(packed, *scene.camera, integrator, spp, window_bytes);
+            ASSERT_EQ(direct.pixels.size(), windowed.pixels.size());
+            std::size_t differing = 0;
+            float brightest = 0.0f;
+            for (std::size_t i = 0; i < direct.pixels.size(); ++i) {
+                differing += direct.pixels[i] != windowed.pixels[i];
+                brightest = std::max({brightest, direct.pixels[i].r, direct.pixels[i].g, direct.pixels[i].b});
+            }
+            EXPECT_EQ(differing, 0u) << integrator << ": pixels that differ through windows";
+            EXPECT_GT(brightest, 0.05f) << integrator << ": the image is black, the comparison would prove nothing";
+        }
+    }
+};
+
+TEST_F(StorageWindowsGpu, ClosestHitsThroughWindowsMatchTheCpuTraversalAndBruteForce)
+{
+    const bench::BenchScene scene = bench::generate_scene(bench::Generator::displaced_sphere, 3000, 5);
+    expect_windowed_agreement(scene, bench::primary_rays(scene.camera, 40, 30), false);
+    expect_windowed_agreement(scene, bench::incoherent_rays(scene.bounds(), 1500, 5), false);
+}
+
+TEST_F(StorageWindowsGpu, AnyHitAndSecondaryRaysThroughWindowsMatchTheCpuTraversal)
+{
+    const bench::BenchScene scene = bench::generate_scene(bench::Generator::box_city, 3000, 5);
+    const bench::TracedScene traced = bench::prepare_scene(scene.positions, {});
+    const std::vector<gpu::TraceRay> primary = bench::primary_rays(scene.camera, 40, 30);
+    const std::vector<gpu::TraceHit> hits = bench::trace_on_cpu(traced, primary, false);
+    expect_windowed_agreement(scene, bench::diffuse_rays(primary, hits, scene.positions, 5), false);
+    expect_windowed_agreement(scene, bench::shadow_rays(primary, hits, scene.positions, scene.light), true);
+}
+
+// Vertex normals, emitters and the path tracer's shading all read through the accessors. (Each integrator
+// compiles twice, with and without windows: lavapipe takes minutes for the path tracer, so whitted, whose
+// reads are raycast's, is left out.)
+TEST_F(StorageWindowsGpu, RenderThroughWindowsEqualsRenderWithout)
+{
+    // 256 primitives and 256 nodes (12288 / 32 = 384, rounded down to a power of two) per window.
+    expect_render_through_windows(test::showcase_scene(), 256 * 48, {"raycast", "path"});
+}
+
+// Two levels: the top level, the BLASes and their primitives all live in the windowed arrays.
+TEST_F(StorageWindowsGpu, InstancedRenderThroughWindowsEqualsRenderWithout)
+{
+    expect_render_through_windows(test::instanced_scene(), 256 * 48, {"raycast"});
+}
+
+// A scene over RS_STORAGE_WINDOWS windows is refused with one line naming the array, its size and the limit.
+TEST_F(StorageWindowsGpu, SceneOverTheWindowsIsRefusedWithTheLimit)
+{
+    const bench::BenchScene scene = bench::generate_scene(bench::Generator::random_triangles, 3000, 5);
+    const bench::TracedScene traced = bench::prepare_scene(scene.positions, {});
+    try {
+        bench::GpuTracer tracer(context, traced, bench::TraceBackend::bvh, 256 * 48); // 4 windows: 1024 triangles
+        ADD_FAILURE() << "3000 triangles were bound through 4 windows of 256";
+    } catch (const DeviceLimitError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("over 4 storage windows"), std::string::npos) << what;
+        EXPECT_NE(what.find("maxStorageBufferRange"), std::string::npos) << what;
+        EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+}
+
+// Small scenes get the unwindowed kernel: a single direct load per read.
+TEST_F(StorageWindowsGpu, SceneWithinOneWindowIsNotWindowed)
+{
+    const StorageWindows w = plan_storage_windows(context, 1000, 1000);
+    EXPECT_FALSE(w.windowed);
+    EXPECT_LE(std::uint64_t(sizeof(gpu::BvhNode)) << w.node_shift, context.info().max_storage_buffer_range);
+    EXPECT_LE(std::uint64_t(sizeof(gpu::Triangle)) << w.primitive_shift, context.info().max_storage_buffer_range);
+    EXPECT_GT(std::uint64_t(sizeof(gpu::Triangle)) << (w.primitive_shift + 1), context.info().max_storage_buffer_range);
+}
+
+} // namespace
+} // namespace rs
