@@ -35,6 +35,7 @@ Command add_info_command(CLI::App& app)
                           << "    maxStorageBufferRange: " << d.max_storage_buffer_range << " bytes\n"
                           << "    maxComputeWorkGroupInvocations: " << d.max_compute_workgroup_invocations << "\n"
                           << "    maxPushConstantsSize: " << d.max_push_constants_size << " bytes\n"
+                          << "    storage buffers per shader: " << d.max_storage_buffers << "\n"
                           << "    subgroup size: " << d.subgroup_size << "\n"
                           << "    device-local memory: " << (d.device_local_bytes >> 20) << " MiB\n"
                           << "    compute queue: " << yes_no(d.has_compute_queue)

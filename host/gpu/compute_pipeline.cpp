@@ -38,6 +38,11 @@ ComputePipeline::ComputePipeline(const VulkanContext& context, const std::string
             layout_bindings.push_back({i, bindings[i], descriptor_counts_[i], VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
             counts[bindings[i]] += descriptor_counts_[i];
         }
+        if (counts[VK_DESCRIPTOR_TYPE_STORAGE_BUFFER] > context.info().max_storage_buffers)
+            throw GpuError(shader_name + ": " + std::to_string(counts[VK_DESCRIPTOR_TYPE_STORAGE_BUFFER]) +
+                           " storage-buffer descriptors exceed the device's limit of " +
+                           std::to_string(context.info().max_storage_buffers) +
+                           " per shader (maxPerStageDescriptorStorageBuffers)");
         VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
         set_info.bindingCount = static_cast<std::uint32_t>(layout_bindings.size());
         set_info.pBindings = layout_bindings.data();

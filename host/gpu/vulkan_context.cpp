@@ -91,6 +91,8 @@ DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index, VkSurfaceKHR surfa
     d.max_sampled_images = std::min({limits.maxPerStageDescriptorSampledImages, limits.maxDescriptorSetSampledImages,
                                      limits.maxPerStageResources});
     d.max_image_dimension_2d = limits.maxImageDimension2D;
+    d.max_storage_buffers = std::min({limits.maxPerStageDescriptorStorageBuffers, limits.maxDescriptorSetStorageBuffers,
+                                      limits.maxPerStageResources});
     // The extension structures are chained only where the device has the extensions.
     if (has_device_extension(pd, VK_KHR_RAY_QUERY_EXTENSION_NAME) &&
         has_device_extension(pd, VK_KHR_ACCELERATION_STRUCTURE_EXTENSION_NAME) &&

@@ -53,6 +53,10 @@ struct DeviceInfo {
     // maxDescriptorSetSampledImages and maxPerStageResources.
     std::uint32_t max_sampled_images = 0;
     std::uint32_t max_image_dimension_2d = 0;
+    // The most storage-buffer descriptors one compute shader may see: the least of
+    // maxPerStageDescriptorStorageBuffers, maxDescriptorSetStorageBuffers and maxPerStageResources (the
+    // spec's minimum is 4; storage windows bind several descriptors per array, shared/storage_windows.h).
+    std::uint32_t max_storage_buffers = 0;
     // VK_KHR_ray_query, VK_KHR_acceleration_structure (+ VK_KHR_deferred_host_operations) and the features
     // rayQuery, accelerationStructure and bufferDeviceAddress: what a ray-query trace kernel needs.
     bool ray_query = false;

@@ -20,6 +20,8 @@
 #include "bench/ray_batches.h"
 #include "bench/traced_scene.h"
 #include "bvh/bvh_traversal.h"
+#include "gpu/compute_pipeline.h"
+#include "gpu/vk_check.h"
 #include "gpu/vulkan_context.h"
 #include "packed/packed_scene.h"
 #include "render/renderer.h"
@@ -180,6 +182,30 @@ TEST_F(StorageWindowsGpu, SceneWithinOneWindowIsNotWindowed)
     EXPECT_LE(std::uint64_t(sizeof(gpu::BvhNode)) << w.node_shift, context.info().max_storage_buffer_range);
     EXPECT_LE(std::uint64_t(sizeof(gpu::Triangle)) << w.primitive_shift, context.info().max_storage_buffer_range);
     EXPECT_GT(std::uint64_t(sizeof(gpu::Triangle)) << (w.primitive_shift + 1), context.info().max_storage_buffer_range);
+}
+
+// Windows multiply a kernel's storage-buffer descriptors (four per windowed array); a device whose
+// maxPerStageDescriptorStorageBuffers cannot hold them gets one line naming the shader and the limit rather
+// than a failed vkCreatePipelineLayout (Vulkan 1.3, 14.2.2: exceeding the limit is invalid usage).
+TEST(StorageWindowLimits, PipelineOverTheDevicesStorageBufferLimitIsRefusedWithIt)
+{
+    VulkanContext context{ContextOptions{true, std::nullopt}};
+    const std::uint32_t limit = context.info().max_storage_buffers;
+    ASSERT_GE(limit, 4u) << "the spec's minimum";
+    try {
+        ComputePipeline pipeline(context, "classic_terms_check",
+                                 {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}, 16u, {}, 0u,
+                                 {limit, 1u});
+        FAIL() << "a layout of " << limit + 1 << " storage buffers was accepted";
+    } catch (const GpuError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("classic_terms_check"), std::string::npos) << what;
+        EXPECT_NE(what.find(std::to_string(limit)), std::string::npos) << what;
+        EXPECT_NE(what.find("maxPerStageDescriptorStorageBuffers"), std::string::npos) << what;
+    }
+    ComputePipeline within(context, "classic_terms_check",
+                           {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}, 16u, {}, 0u, {2u, 2u});
+    EXPECT_EQ(context.validation_messages(), 0u);
 }
 
 } // namespace
