@@ -25,6 +25,7 @@
 #include "bvh/bvh_traversal.h"
 #include "gpu/vk_check.h"
 #include "gpu/vulkan_context.h"
+#include "support/trace_agreement.h"
 
 namespace rs::bench {
 
@@ -63,21 +64,7 @@ protected:
         EXPECT_EQ(tracer.backend(), GetParam());
         tracer.set_rays(rays);
         EXPECT_GT(tracer.trace(any_hit), 0.0);
-        const std::vector<gpu::TraceHit> gpu_hits = tracer.hits();
-        const std::vector<gpu::TraceHit> cpu_hits = trace_on_cpu(traced, rays, any_hit);
-        std::size_t hits = 0;
-        for (const gpu::TraceHit& h : cpu_hits)
-            hits += h.primitive != gpu::RS_TRACE_MISS;
-        EXPECT_GT(hits, rays.size() / 10) << "too few hits for the comparison to mean much";
-        EXPECT_LT(hits, rays.size()) << "every ray hit: misses are untested";
-        auto blockers = [&](std::size_t i) {
-            std::vector<gpu::TraceHit> found;
-            const gpu::TraceRay& r = rays[i];
-            if (const auto h = trace_closest(traced.bvh, traced.triangles, Ray{r.origin, r.direction, r.t_min, r.t_max}))
-                found.push_back({h->t, traced.triangles[h->triangle].source});
-            return found;
-        };
-        const Agreement a = compare_hits(rays, gpu_hits, cpu_hits, scene.positions, any_hit, blockers);
+        const Agreement a = test::agreement_with_cpu(traced, scene.positions, rays, tracer.hits(), any_hit);
         EXPECT_EQ(a.other, 0u) << a.summary();
         EXPECT_EQ(a.ends, 0u) << a.summary();
         // The generated scenes have no coincident triangles: raystack's own kernel must see no ties at all.
@@ -184,3 +171,4 @@ TEST(RayQueryBackend, RefusesAContextWithoutRayQueries)
 
 } // namespace
 } // namespace rs::bench
+

@@ -26,6 +26,7 @@
 #include "packed/packed_scene.h"
 #include "render/renderer.h"
 #include "render/storage_windows.h"
+#include "support/trace_agreement.h"
 #include "support/brute_force_trace.h"
 #include "support/instanced_scene.h"
 #include "support/test_scenes.h"
@@ -58,20 +59,7 @@ protected:
         tracer.set_rays(rays);
         tracer.trace(any_hit);
         const std::vector<gpu::TraceHit> gpu_hits = tracer.hits();
-        const std::vector<gpu::TraceHit> cpu_hits = bench::trace_on_cpu(traced, rays, any_hit);
-        std::size_t hits = 0;
-        for (const gpu::TraceHit& h : cpu_hits)
-            hits += h.primitive != gpu::RS_TRACE_MISS;
-        EXPECT_GT(hits, rays.size() / 10) << "too few hits for the comparison to mean much";
-        EXPECT_LT(hits, rays.size()) << "every ray hit: misses are untested";
-        auto blockers = [&](std::size_t i) {
-            std::vector<gpu::TraceHit> found;
-            const gpu::TraceRay& r = rays[i];
-            if (const auto h = trace_closest(traced.bvh, traced.triangles, Ray{r.origin, r.direction, r.t_min, r.t_max}))
-                found.push_back({h->t, traced.triangles[h->triangle].source});
-            return found;
-        };
-        const bench::Agreement a = bench::compare_hits(rays, gpu_hits, cpu_hits, scene.positions, any_hit, blockers);
+        const bench::Agreement a = test::agreement_with_cpu(traced, scene.positions, rays, gpu_hits, any_hit);
         EXPECT_EQ(a.other, 0u) << a.summary();
         EXPECT_EQ(a.ends, 0u) << a.summary();
         EXPECT_EQ(a.ties, 0u) << a.summary();

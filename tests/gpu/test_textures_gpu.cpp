@@ -42,16 +42,7 @@ struct Sampling {
 Scene quad_scene(bool textured, const Sampling& sampling = {})
 {
     Scene scene;
-    Mesh mesh;
-    mesh.positions = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
-    mesh.normals.assign(4, glm::vec3(0, 0, 1));
-    for (glm::vec3 p : mesh.positions) {
-        (sampling.texcoord == 1 ? mesh.texcoords1 : mesh.texcoords0).push_back(glm::vec2(p.x + 1.0f, 1.0f - p.y));
-        (sampling.texcoord == 1 ? mesh.texcoords0 : mesh.texcoords1).push_back(glm::vec2(0.3f, 0.7f));
-    }
-    mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
-    mesh.triangle_materials = {0, 0};
-    scene.meshes.push_back(mesh);
+    scene.meshes.push_back(test::textured_quad_mesh(sampling.texcoord));
     scene.instances.push_back({0, glm::mat4(1.0f)});
     Material m;
     m.metallic = 0.0f;

@@ -20,6 +20,23 @@
 
 namespace rs::test {
 
+// The quad (-1, -1, 0) to (1, 1, 0), facing +z, with u = x + 1, v = 1 - y (so uv spans [0, 2]: a texture
+// repeats twice) in TEXCOORD set `texcoord` (0 or 1) and a constant in the other set, which would show as
+// one flat colour if the wrong set were read.
+inline Mesh textured_quad_mesh(std::uint32_t texcoord)
+{
+    Mesh mesh;
+    mesh.positions = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
+    mesh.normals.assign(4, glm::vec3(0, 0, 1));
+    for (glm::vec3 p : mesh.positions) {
+        (texcoord == 1 ? mesh.texcoords1 : mesh.texcoords0).push_back(glm::vec2(p.x + 1.0f, 1.0f - p.y));
+        (texcoord == 1 ? mesh.texcoords0 : mesh.texcoords1).push_back(glm::vec2(0.3f, 0.7f));
+    }
+    mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+    mesh.triangle_materials = {0, 0};
+    return mesh;
+}
+
 // The camera at (0, 0, 3) looking down -z whose half image height covers 1.2 m at the quad, and a directional
 // light of intensity 1 shining along `light_direction`.
 inline void add_quad_light_and_camera(Scene& scene, glm::vec3 light_direction)
