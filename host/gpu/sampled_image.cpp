@@ -5,6 +5,7 @@
 #include <string>
 
 #include "gpu/buffer.h"
+#include "gpu/image_barrier.h"
 #include "gpu/vk_check.h"
 
 namespace rs {
@@ -115,18 +116,8 @@ void upload_images(const VulkanContext& context, std::span<SampledImage* const> 
         }
     auto barriers = [&](VkImageLayout from, VkImageLayout to, VkAccessFlags src, VkAccessFlags dst) {
         std::vector<VkImageMemoryBarrier> out;
-        for (SampledImage* image : images) {
-            VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-            b.srcAccessMask = src;
-            b.dstAccessMask = dst;
-            b.oldLayout = from;
-            b.newLayout = to;
-            b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-            b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-            b.image = image->image();
-            b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, image->levels(), 0, 1};
-            out.push_back(b);
-        }
+        for (SampledImage* image : images)
+            out.push_back(image_memory_barrier(image->image(), image->levels(), from, to, src, dst));
         return out;
     };
     const std::vector<VkImageMemoryBarrier> to_transfer =

@@ -42,33 +42,13 @@
 #define RAYSTACK_SHADERS_SHARED_BSDF_H
 
 #include "shared/fresnel.h"
+#include "shared/lang.h"
 #include "shared/layout.h"
 #include "shared/microfacet.h"
 #include "shared/sampling.h"
 
 #ifdef __cplusplus
-#include <cmath>
-#include <glm/glm.hpp>
 namespace rs::gpu {
-using glm::abs;
-using glm::clamp;
-using glm::dot;
-using glm::length;
-using glm::max;
-using glm::min;
-using glm::normalize;
-using glm::sqrt;
-using glm::vec2;
-using glm::vec3;
-#define RS_FN inline
-#define RS_OUT(T) T&
-#define RS_INOUT(T) T&
-#define RS_CONST(type, name, value) inline constexpr type name = value
-#else
-#define RS_FN
-#define RS_OUT(T) out T
-#define RS_INOUT(T) inout T
-#define RS_CONST(type, name, value) const type name = value
 #endif
 
 RS_CONST(float, RS_BSDF_SMOOTH_ALPHA, 1e-3f);
@@ -472,10 +452,6 @@ RS_FN bool bsdf_sample(Bsdf b, vec3 wo, vec3 u, RS_OUT(BsdfSample) s)
     return true;
 }
 
-#undef RS_FN
-#undef RS_OUT
-#undef RS_INOUT
-#undef RS_CONST
 #ifdef __cplusplus
 } // namespace rs::gpu
 #endif

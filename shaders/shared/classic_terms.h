@@ -5,20 +5,10 @@
 #ifndef RAYSTACK_SHADERS_SHARED_CLASSIC_TERMS_H
 #define RAYSTACK_SHADERS_SHARED_CLASSIC_TERMS_H
 
+#include "shared/lang.h"
+
 #ifdef __cplusplus
-#include <cstdint>
-#include <glm/glm.hpp>
 namespace rs::gpu {
-using glm::clamp;
-using glm::max;
-using glm::min;
-using glm::mix;
-using glm::vec3;
-#define RS_CONST(type, name, value) inline constexpr type name = value
-#define RS_FN inline
-#else
-#define RS_CONST(type, name, value) const type name = value
-#define RS_FN
 #endif
 
 RS_CONST(float, RS_AMBIENT_FRACTION, 0.05f);     // ka = this x (kd + ks)
@@ -85,8 +75,6 @@ RS_FN ClassicTerms classic_terms(vec3 base_color, float metallic, float roughnes
     return c;
 }
 
-#undef RS_CONST
-#undef RS_FN
 #ifdef __cplusplus
 } // namespace rs::gpu
 #endif

@@ -4,16 +4,10 @@
 #ifndef RAYSTACK_SHADERS_SHARED_DISPLAY_H
 #define RAYSTACK_SHADERS_SHARED_DISPLAY_H
 
+#include "shared/lang.h"
+
 #ifdef __cplusplus
-#include <cstdint>
-#include <glm/glm.hpp>
 namespace rs::gpu {
-using uint = std::uint32_t;
-using glm::uvec4;
-using glm::vec4;
-#define RS_CONST(type, name, value) inline constexpr type name = value
-#else
-#define RS_CONST(type, name, value) const type name = value
 #endif
 
 RS_CONST(uint, RS_DISPLAY_BINDING_ACCUMULATION, 0u); // vec4[] per render pixel: rgb radiance sum, w count
@@ -35,6 +29,4 @@ struct DisplayParams {
 static_assert(sizeof(DisplayParams) == 48);
 } // namespace rs::gpu
 #endif
-
-#undef RS_CONST
 #endif

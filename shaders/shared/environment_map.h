@@ -22,22 +22,11 @@
 #ifndef RAYSTACK_SHADERS_SHARED_ENVIRONMENT_MAP_H
 #define RAYSTACK_SHADERS_SHARED_ENVIRONMENT_MAP_H
 
+#include "shared/lang.h"
 #include "shared/sampling.h"
 
 #ifdef __cplusplus
-#include <cmath>
-#include <glm/glm.hpp>
 namespace rs::gpu {
-using glm::acos;
-using glm::clamp;
-using glm::cos;
-using glm::sin;
-using glm::vec2;
-using glm::vec3;
-inline float atan(float y, float x) { return std::atan2(y, x); }
-#define RS_FN inline
-#else
-#define RS_FN
 #endif
 
 // d rotated by -angle about +Y: a world direction in the map's frame.
@@ -67,7 +56,6 @@ RS_FN vec3 environment_direction(vec2 uv)
     return vec3(st * sin(phi), cos(theta), -st * cos(phi));
 }
 
-#undef RS_FN
 #ifdef __cplusplus
 } // namespace rs::gpu
 #endif

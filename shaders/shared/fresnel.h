@@ -6,20 +6,10 @@
 #ifndef RAYSTACK_SHADERS_SHARED_FRESNEL_H
 #define RAYSTACK_SHADERS_SHARED_FRESNEL_H
 
+#include "shared/lang.h"
+
 #ifdef __cplusplus
-#include <cmath>
-#include <glm/glm.hpp>
 namespace rs::gpu {
-using glm::clamp;
-using glm::dot;
-using glm::max;
-using glm::sqrt;
-using glm::vec3;
-#define RS_FN inline
-#define RS_OUT(T) T&
-#else
-#define RS_FN
-#define RS_OUT(T) out T
 #endif
 
 // Schlick's approximation, F0 + (1 - F0)(1 - cos)^5 ("An Inexpensive BRDF Model for Physically-based
@@ -65,8 +55,6 @@ RS_FN bool refract_through(vec3 w, vec3 n, float eta, RS_OUT(vec3) wt)
     return true;
 }
 
-#undef RS_FN
-#undef RS_OUT
 #ifdef __cplusplus
 } // namespace rs::gpu
 #endif

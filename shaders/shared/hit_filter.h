@@ -12,38 +12,28 @@
 #ifndef RAYSTACK_SHADERS_SHARED_HIT_FILTER_H
 #define RAYSTACK_SHADERS_SHARED_HIT_FILTER_H
 
+#include "shared/lang.h"
 #include "shared/layout.h"
 #include "shared/random.h"
 
 #ifdef __cplusplus
-#include <bit>
-#include <glm/glm.hpp>
 namespace rs::gpu {
-using glm::cross;
-using glm::dot;
-#define RS_FN inline
-#define RS_FLOAT_BITS(x) std::bit_cast<uint>(float(x))
-#define RS_BITS_FLOAT(x) std::bit_cast<float>(uint(x))
-#else
-#define RS_FN
-#define RS_FLOAT_BITS(x) floatBitsToUint(x)
-#define RS_BITS_FLOAT(x) uintBitsToFloat(x)
 #endif
 
 // The stored form of alphaCutoff (Material::flags.y).
-RS_FN uint alpha_cutoff_bits(float cutoff) { return RS_FLOAT_BITS(cutoff); }
+RS_FN uint alpha_cutoff_bits(float cutoff) { return floatBitsToUint(cutoff); }
 
 // BLEND's coin: a uniform 32-bit hash of the ray (origin, direction as given to the traversal) and the
 // primitive's index (leaf order).
 RS_FN uint stochastic_alpha_hash(vec3 origin, vec3 direction, uint primitive)
 {
     uint h = pcg_hash(primitive + 0x9E3779B9u);
-    h = pcg_hash(h ^ RS_FLOAT_BITS(origin.x));
-    h = pcg_hash(h ^ RS_FLOAT_BITS(origin.y));
-    h = pcg_hash(h ^ RS_FLOAT_BITS(origin.z));
-    h = pcg_hash(h ^ RS_FLOAT_BITS(direction.x));
-    h = pcg_hash(h ^ RS_FLOAT_BITS(direction.y));
-    return pcg_hash(h ^ RS_FLOAT_BITS(direction.z));
+    h = pcg_hash(h ^ floatBitsToUint(origin.x));
+    h = pcg_hash(h ^ floatBitsToUint(origin.y));
+    h = pcg_hash(h ^ floatBitsToUint(origin.z));
+    h = pcg_hash(h ^ floatBitsToUint(direction.x));
+    h = pcg_hash(h ^ floatBitsToUint(direction.y));
+    return pcg_hash(h ^ floatBitsToUint(direction.z));
 }
 
 // Whether a surface of the given material flags (Material::flags.x, .y) and alpha (baseColorFactor.a times the
@@ -51,7 +41,7 @@ RS_FN uint stochastic_alpha_hash(vec3 origin, vec3 direction, uint primitive)
 RS_FN bool alpha_covers(uint material_flags, uint cutoff_bits, float alpha, uint hash)
 {
     if ((material_flags & RS_MATERIAL_ALPHA_MASK) != 0u)
-        return alpha >= RS_BITS_FLOAT(cutoff_bits);
+        return alpha >= uintBitsToFloat(cutoff_bits);
     if ((material_flags & RS_MATERIAL_ALPHA_BLEND) != 0u)
         return float(hash >> 8u) * (1.0f / 16777216.0f) < alpha;
     return true;
@@ -66,9 +56,6 @@ RS_FN bool back_face_culled(uint material_flags, Triangle tri, vec3 direction)
     return dot(cross(tri.v1 - tri.v0, tri.v2 - tri.v0), direction) > 0.0f;
 }
 
-#undef RS_FN
-#undef RS_FLOAT_BITS
-#undef RS_BITS_FLOAT
 #ifdef __cplusplus
 } // namespace rs::gpu
 #endif

@@ -4,18 +4,10 @@
 #ifndef RAYSTACK_SHADERS_SHARED_INTERSECT_H
 #define RAYSTACK_SHADERS_SHARED_INTERSECT_H
 
+#include "shared/lang.h"
+
 #ifdef __cplusplus
-#include <glm/glm.hpp>
 namespace rs::gpu {
-using glm::abs;
-using glm::max;
-using glm::min;
-using glm::vec3;
-#define RS_OUT(T) T&
-#define RS_FN inline
-#else
-#define RS_OUT(T) out T
-#define RS_FN
 #endif
 
 // Per-ray constants of the watertight ray-triangle test (Woop, Benthin, Wald, "Watertight Ray/Triangle
@@ -94,8 +86,6 @@ RS_FN float intersect_box(vec3 origin, vec3 inv_direction, vec3 bounds_min, vec3
     return enter <= leave ? enter : -1.0f;
 }
 
-#undef RS_OUT
-#undef RS_FN
 #ifdef __cplusplus
 } // namespace rs::gpu
 #endif

@@ -10,21 +10,11 @@
 #define RAYSTACK_SHADERS_SHARED_INTERSECT_SHAPES_H
 
 #include "shared/intersect.h"
+#include "shared/lang.h"
 #include "shared/layout.h"
 
 #ifdef __cplusplus
-#include <cmath>
-#include <glm/glm.hpp>
 namespace rs::gpu {
-using glm::cross;
-using glm::dot;
-using glm::normalize;
-using std::sqrt;
-#define RS_OUT(T) T&
-#define RS_FN inline
-#else
-#define RS_OUT(T) out T
-#define RS_FN
 #endif
 
 // Sphere |p - c| = r along p = o + t d: a t^2 - 2 beta t + gamma = 0 with f = o - c, a = d.d, beta = -f.d,
@@ -118,8 +108,6 @@ RS_FN void surface_point(Triangle prim, vec3 local, RS_OUT(vec3) position, RS_OU
     }
 }
 
-#undef RS_OUT
-#undef RS_FN
 #ifdef __cplusplus
 } // namespace rs::gpu
 #endif

@@ -11,18 +11,11 @@
 #ifndef RAYSTACK_SHADERS_SHARED_LAYOUT_H
 #define RAYSTACK_SHADERS_SHARED_LAYOUT_H
 
+#include "shared/lang.h"
+
 #ifdef __cplusplus
 #include <cstddef>
-#include <cstdint>
-#include <glm/glm.hpp>
 namespace rs::gpu {
-using uint = std::uint32_t;
-using glm::uvec4;
-using glm::vec3;
-using glm::vec4;
-#define RS_CONST(type, name, value) inline constexpr type name = value
-#else
-#define RS_CONST(type, name, value) const type name = value
 #endif
 
 // Descriptor set 0 bindings, shared by every integrator.
@@ -244,6 +237,4 @@ static_assert(sizeof(FrameParams) == 208 && offsetof(FrameParams, image) == 96 &
 static_assert(sizeof(DispatchParams) == 32);
 } // namespace rs::gpu
 #endif
-
-#undef RS_CONST
 #endif

@@ -6,24 +6,11 @@
 #ifndef RAYSTACK_SHADERS_SHARED_MICROFACET_H
 #define RAYSTACK_SHADERS_SHARED_MICROFACET_H
 
+#include "shared/lang.h"
 #include "shared/sampling.h"
 
 #ifdef __cplusplus
-#include <cmath>
-#include <glm/glm.hpp>
 namespace rs::gpu {
-using glm::cos;
-using glm::dot;
-using glm::length;
-using glm::max;
-using glm::normalize;
-using glm::sin;
-using glm::sqrt;
-using glm::vec2;
-using glm::vec3;
-#define RS_FN inline
-#else
-#define RS_FN
 #endif
 
 // D(h) = alpha^2 / (pi ((n.h)^2 (alpha^2 - 1) + 1)^2) (Walter et al., "Microfacet Models for Refraction
@@ -83,7 +70,6 @@ RS_FN float ggx_visible_normal_pdf(float alpha, vec3 wo, vec3 h)
     return ggx_g1(alpha, wo) * max(dot(wo, h), 0.0f) * ggx_d(alpha, h) / wo.z;
 }
 
-#undef RS_FN
 #ifdef __cplusplus
 } // namespace rs::gpu
 #endif

@@ -7,18 +7,10 @@
 #ifndef RAYSTACK_SHADERS_SHARED_OPTICS_H
 #define RAYSTACK_SHADERS_SHARED_OPTICS_H
 
+#include "shared/lang.h"
+
 #ifdef __cplusplus
-#include <cmath>
-#include <glm/glm.hpp>
 namespace rs::gpu {
-using glm::dot;
-using glm::vec3;
-using std::sqrt;
-#define RS_OUT(T) T&
-#define RS_FN inline
-#else
-#define RS_OUT(T) out T
-#define RS_FN
 #endif
 
 // v' = v - 2 (v.n) n, for a unit normal n of either orientation.
@@ -59,8 +51,6 @@ RS_FN float fresnel_f0(float eta1, float eta2)
     return r * r;
 }
 
-#undef RS_OUT
-#undef RS_FN
 #ifdef __cplusplus
 } // namespace rs::gpu
 #endif

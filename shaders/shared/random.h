@@ -7,15 +7,10 @@
 #ifndef RAYSTACK_SHADERS_SHARED_RANDOM_H
 #define RAYSTACK_SHADERS_SHARED_RANDOM_H
 
+#include "shared/lang.h"
+
 #ifdef __cplusplus
-#include <cstdint>
 namespace rs::gpu {
-using uint = std::uint32_t;
-#define RS_INOUT(T) T&
-#define RS_FN inline
-#else
-#define RS_INOUT(T) inout T
-#define RS_FN
 #endif
 
 RS_FN uint pcg_hash(uint v)
@@ -37,8 +32,6 @@ RS_FN float rng_next(RS_INOUT(uint) state)
     return float(state >> 8u) * (1.0f / 16777216.0f);
 }
 
-#undef RS_INOUT
-#undef RS_FN
 #ifdef __cplusplus
 } // namespace rs::gpu
 #endif

@@ -8,19 +8,10 @@
 #ifndef RAYSTACK_SHADERS_SHARED_RAY_OFFSET_H
 #define RAYSTACK_SHADERS_SHARED_RAY_OFFSET_H
 
+#include "shared/lang.h"
+
 #ifdef __cplusplus
-#include <bit>
-#include <cstdint>
-#include <glm/glm.hpp>
 namespace rs::gpu {
-using glm::abs;
-using glm::ivec3;
-using glm::vec3;
-inline float intBitsToFloat(int v) { return std::bit_cast<float>(v); }
-inline int floatBitsToInt(float v) { return std::bit_cast<int>(v); }
-#define RS_FN inline
-#else
-#define RS_FN
 #endif
 
 // p: the hit point; n: the unit geometric normal on the side the new ray leaves to.
@@ -38,7 +29,6 @@ RS_FN vec3 offset_ray_origin(vec3 p, vec3 n)
                 abs(p.z) < origin ? p.z + float_scale * n.z : p_i.z);
 }
 
-#undef RS_FN
 #ifdef __cplusplus
 } // namespace rs::gpu
 #endif

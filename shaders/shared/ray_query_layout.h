@@ -4,13 +4,11 @@
 #ifndef RAYSTACK_SHADERS_SHARED_RAY_QUERY_LAYOUT_H
 #define RAYSTACK_SHADERS_SHARED_RAY_QUERY_LAYOUT_H
 
+#include "shared/lang.h"
 #include "shared/trace_layout.h"
 
 #ifdef __cplusplus
 namespace rs::gpu {
-#define RS_CONST(type, name, value) inline constexpr type name = value
-#else
-#define RS_CONST(type, name, value) const type name = value
 #endif
 
 RS_CONST(uint, RS_BINDING_TRACE_TLAS, RS_TRACE_BINDING_COUNT);           // accelerationStructureEXT
@@ -19,6 +17,4 @@ RS_CONST(uint, RS_RAY_QUERY_TRACE_BINDING_COUNT, RS_TRACE_BINDING_COUNT + 1u);
 #ifdef __cplusplus
 } // namespace rs::gpu
 #endif
-
-#undef RS_CONST
 #endif

@@ -3,13 +3,10 @@
 #ifndef RAYSTACK_SHADERS_SHARED_RAY_TREE_H
 #define RAYSTACK_SHADERS_SHARED_RAY_TREE_H
 
+#include "shared/lang.h"
+
 #ifdef __cplusplus
-#include <cstdint>
 namespace rs::gpu {
-#define RS_CONST(type, name, value) inline constexpr type name = value
-using uint = std::uint32_t;
-#else
-#define RS_CONST(type, name, value) const type name = value
 #endif
 
 // Pending rays of the ray tree. A hit pushes at most its refracted ray and its reflected rays; when the
@@ -22,7 +19,6 @@ RS_CONST(uint, RS_RAY_STACK_SIZE, 16u);
 // one more medium than this forgets the outermost.
 RS_CONST(uint, RS_MEDIA_STACK_SIZE, 4u);
 
-#undef RS_CONST
 #ifdef __cplusplus
 } // namespace rs::gpu
 #endif

@@ -7,25 +7,10 @@
 #ifndef RAYSTACK_SHADERS_SHARED_SAMPLING_H
 #define RAYSTACK_SHADERS_SHARED_SAMPLING_H
 
+#include "shared/lang.h"
+
 #ifdef __cplusplus
-#include <cmath>
-#include <glm/glm.hpp>
 namespace rs::gpu {
-using glm::abs;
-using glm::clamp;
-using glm::cos;
-using glm::dot;
-using glm::max;
-using glm::min;
-using glm::sin;
-using glm::sqrt;
-using glm::vec2;
-using glm::vec3;
-#define RS_FN inline
-#define RS_CONST(type, name, value) inline constexpr type name = value
-#else
-#define RS_FN
-#define RS_CONST(type, name, value) const type name = value
 #endif
 
 RS_CONST(float, RS_PI, 3.14159265358979323846f);
@@ -107,8 +92,6 @@ RS_FN float power_heuristic(float pdf_a, float pdf_b)
     return 1.0f / (1.0f + r * r);
 }
 
-#undef RS_FN
-#undef RS_CONST
 #ifdef __cplusplus
 } // namespace rs::gpu
 #endif

@@ -9,13 +9,11 @@
 #ifndef RAYSTACK_SHADERS_SHARED_STORAGE_WINDOWS_H
 #define RAYSTACK_SHADERS_SHARED_STORAGE_WINDOWS_H
 
+#include "shared/lang.h"
 #include "shared/layout.h"
 
 #ifdef __cplusplus
 namespace rs::gpu {
-#define RS_CONST(type, name, value) inline constexpr type name = value
-#else
-#define RS_CONST(type, name, value) const type name = value
 #endif
 
 // Descriptors per windowed binding (lib/storage_windows.glsl has one branch per window): with lavapipe's
@@ -33,6 +31,4 @@ RS_CONST(uint, RS_SPEC_WINDOWS_END, RS_SPEC_COUNT + 3u);            // one past 
 static_assert(RS_STORAGE_WINDOWS == 4, "lib/storage_windows.glsl has one branch per window");
 } // namespace rs::gpu
 #endif
-
-#undef RS_CONST
 #endif

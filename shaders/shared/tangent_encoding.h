@@ -17,30 +17,10 @@
 #ifndef RAYSTACK_SHADERS_SHARED_TANGENT_ENCODING_H
 #define RAYSTACK_SHADERS_SHARED_TANGENT_ENCODING_H
 
+#include "shared/lang.h"
+
 #ifdef __cplusplus
-#include <bit>
-#include <cmath>
-#include <cstdint>
-#include <glm/glm.hpp>
 namespace rs::gpu {
-using glm::clamp;
-using glm::normalize;
-using glm::vec2;
-using glm::vec3;
-using glm::vec4;
-using std::abs;
-using glm::dot;
-using glm::min;
-using std::floor;
-#define RS_FN inline
-#define RS_FLOAT_BITS(x) std::bit_cast<std::uint32_t>(x)
-#define RS_BITS_FLOAT(x) std::bit_cast<float>(x)
-#define RS_UINT std::uint32_t
-#else
-#define RS_FN
-#define RS_FLOAT_BITS(x) floatBitsToUint(x)
-#define RS_BITS_FLOAT(x) uintBitsToFloat(x)
-#define RS_UINT uint
 #endif
 
 #define RS_TANGENT_BITS 14u
@@ -48,7 +28,7 @@ using std::floor;
 #define RS_TANGENT_PRESENT 0x20000000u
 #define RS_TANGENT_NEGATIVE 0x80000000u
 
-RS_FN RS_UINT tangent_word(RS_UINT qx, RS_UINT qy, float w)
+RS_FN uint tangent_word(uint qx, uint qy, float w)
 {
     return qx | (qy << RS_TANGENT_BITS) | RS_TANGENT_PRESENT | (w < 0.0f ? RS_TANGENT_NEGATIVE : 0u);
 }
@@ -56,10 +36,10 @@ RS_FN RS_UINT tangent_word(RS_UINT qx, RS_UINT qy, float w)
 // The tangent (unit xyz, w = +1 or -1) of a packed float, or vec4(0) when none was stored.
 RS_FN vec4 decode_tangent(float packed)
 {
-    RS_UINT bits = RS_FLOAT_BITS(packed);
+    uint bits = floatBitsToUint(packed);
     if ((bits & RS_TANGENT_PRESENT) == 0u)
         return vec4(0.0f);
-    const RS_UINT mask = (1u << RS_TANGENT_BITS) - 1u;
+    const uint mask = (1u << RS_TANGENT_BITS) - 1u;
     vec2 p = vec2(float(bits & mask), float((bits >> RS_TANGENT_BITS) & mask)) * (2.0f / RS_TANGENT_MAX) - 1.0f;
     vec3 v = vec3(p.x, p.y, 1.0f - abs(p.x) - abs(p.y));
     if (v.z < 0.0f) {
@@ -82,28 +62,22 @@ RS_FN float encode_tangent(vec4 t)
         p = vec2(p.x >= 0.0f ? folded.x : -folded.x, p.y >= 0.0f ? folded.y : -folded.y);
     }
     vec2 q = (clamp(p, vec2(-1.0f), vec2(1.0f)) * 0.5f + 0.5f) * RS_TANGENT_MAX;
-    RS_UINT best = tangent_word(RS_UINT(floor(q.x + 0.5f)), RS_UINT(floor(q.y + 0.5f)), t.w);
+    uint best = tangent_word(uint(floor(q.x + 0.5f)), uint(floor(q.y + 0.5f)), t.w);
     float best_dot = -2.0f;
     for (int i = 0; i < 4; ++i) {
-        RS_UINT qx = RS_UINT(min(floor(q.x) + float(i & 1), RS_TANGENT_MAX));
-        RS_UINT qy = RS_UINT(min(floor(q.y) + float(i >> 1), RS_TANGENT_MAX));
-        RS_UINT word = tangent_word(qx, qy, t.w);
-        float d = dot(vec3(decode_tangent(RS_BITS_FLOAT(word))), vec3(t.x, t.y, t.z));
+        uint qx = uint(min(floor(q.x) + float(i & 1), RS_TANGENT_MAX));
+        uint qy = uint(min(floor(q.y) + float(i >> 1), RS_TANGENT_MAX));
+        uint word = tangent_word(qx, qy, t.w);
+        float d = dot(vec3(decode_tangent(uintBitsToFloat(word))), vec3(t.x, t.y, t.z));
         if (d > best_dot) {
             best_dot = d;
             best = word;
         }
     }
-    return RS_BITS_FLOAT(best);
+    return uintBitsToFloat(best);
 }
-
-#undef RS_FN
-#undef RS_FLOAT_BITS
-#undef RS_BITS_FLOAT
-#undef RS_UINT
 
 #ifdef __cplusplus
 } // namespace rs::gpu
 #endif
-
 #endif

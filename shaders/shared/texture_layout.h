@@ -13,17 +13,11 @@
 #ifndef RAYSTACK_SHADERS_SHARED_TEXTURE_LAYOUT_H
 #define RAYSTACK_SHADERS_SHARED_TEXTURE_LAYOUT_H
 
+#include "shared/lang.h"
+
 #ifdef __cplusplus
 #include <cstddef>
-#include <cstdint>
-#include <glm/glm.hpp>
 namespace rs::gpu {
-using uint = std::uint32_t;
-using glm::uvec4;
-using glm::vec4;
-#define RS_CONST(type, name, value) inline constexpr type name = value
-#else
-#define RS_CONST(type, name, value) const type name = value
 #endif
 
 RS_CONST(uint, RS_TEXTURE_NONE, 0xFFFFFFFFu); // a Material::textures entry without a texture
@@ -71,6 +65,4 @@ static_assert(sizeof(TextureRecord) == 48 && offsetof(TextureRecord, transform_u
 static_assert(sizeof(TriangleTexcoords) == 48 && offsetof(TriangleTexcoords, t2) == 32);
 } // namespace rs::gpu
 #endif
-
-#undef RS_CONST
 #endif

@@ -4,20 +4,10 @@
 #ifndef RAYSTACK_SHADERS_SHARED_TONE_CURVES_H
 #define RAYSTACK_SHADERS_SHARED_TONE_CURVES_H
 
+#include "shared/lang.h"
+
 #ifdef __cplusplus
-#include <cstdint>
-#include <glm/glm.hpp>
 namespace rs::gpu {
-using uint = std::uint32_t;
-using glm::clamp;
-using glm::min;
-using glm::pow;
-using glm::vec3;
-#define RS_CONST(type, name, value) inline constexpr type name = value
-#define RS_FN inline
-#else
-#define RS_CONST(type, name, value) const type name = value
-#define RS_FN
 #endif
 
 // The tone curves, in the order of rs::ToneCurve (host/image/tonemap.h).
@@ -51,8 +41,6 @@ RS_FN vec3 display_encode(vec3 radiance, float exposure_scale, uint curve)
                 srgb_encode(tone_curve(x.z, curve)));
 }
 
-#undef RS_CONST
-#undef RS_FN
 #ifdef __cplusplus
 } // namespace rs::gpu
 #endif

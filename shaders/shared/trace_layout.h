@@ -4,16 +4,12 @@
 #ifndef RAYSTACK_SHADERS_SHARED_TRACE_LAYOUT_H
 #define RAYSTACK_SHADERS_SHARED_TRACE_LAYOUT_H
 
+#include "shared/lang.h"
 #include "shared/layout.h"
 
 #ifdef __cplusplus
 #include <cstddef>
-#include <cstdint>
-#include <glm/glm.hpp>
 namespace rs::gpu {
-#define RS_CONST(type, name, value) inline constexpr type name = value
-#else
-#define RS_CONST(type, name, value) const type name = value
 #endif
 
 // After the integrators' bindings, so that a binding added there moves these along.
@@ -60,6 +56,4 @@ static_assert(sizeof(TraceRay) == 32 && offsetof(TraceRay, direction) == 16 && o
 static_assert(sizeof(TraceHit) == 8 && offsetof(TraceHit, primitive) == 4);
 } // namespace rs::gpu
 #endif
-
-#undef RS_CONST
 #endif
