@@ -304,28 +304,38 @@ struct Bins {
         std::uint32_t best_left = 0;
         std::array<double, kMaxBins> right_area;
         std::array<std::uint32_t, kMaxBins> right_count;
+        std::array<std::uint8_t, kMaxBins> used; // the non-empty bins of an axis, in order
         for (int a = 0; a < 3; ++a) {
             if (!map.active[a])
                 continue;
             const Bin* bn = &bin[a * kMaxBins];
             const std::uint32_t* ct = &count[a * kMaxBins];
+            // Only boundaries after a non-empty bin are swept: an empty bin leaves both sides as they were,
+            // so the boundary after it ties with the one before and the tie rule keeps the earlier. At the
+            // small nodes, with about as many bins as primitives, a third or more of the bins are empty.
+            int u = 0;
+            for (int i = 0; i < bins; ++i) {
+                used[u] = std::uint8_t(i);
+                u += ct[i] != 0;
+            }
             Box acc;
             std::uint32_t c = 0;
-            for (int i = bins - 1; i > 0; --i) {
+            for (int t = u - 1; t > 0; --t) {
+                const int i = used[t];
                 acc.grow(bn[i].lo, neg(bn[i].neg_hi));
                 c += ct[i];
-                right_area[i] = c ? area(acc) : 0.0;
-                right_count[i] = c;
+                right_area[t] = area(acc);
+                right_count[t] = c;
             }
             acc = Box{};
             c = 0;
-            for (int i = 0; i < bins - 1; ++i) {
+            for (int t = 0; t + 1 < u; ++t) {
+                const int i = used[t];
                 acc.grow(bn[i].lo, neg(bn[i].neg_hi));
                 c += ct[i];
-                const double cost = area(acc) * c + right_area[i + 1] * right_count[i + 1];
+                const double cost = area(acc) * c + right_area[t + 1] * right_count[t + 1];
                 const std::int64_t imbalance = std::abs(2 * std::int64_t{c} - std::int64_t{n});
-                const bool take = (c != 0) & (right_count[i + 1] != 0) & // both sides must hold primitives
-                                  ((cost < best_cost) | ((cost == best_cost) & (imbalance < best_imbalance)));
+                const bool take = (cost < best_cost) | ((cost == best_cost) & (imbalance < best_imbalance));
                 best_cost = take ? cost : best_cost;
                 best_imbalance = take ? imbalance : best_imbalance;
                 best_axis = take ? a : best_axis;
@@ -733,31 +743,54 @@ void build_small(PrimRef* refs, const Task& root, std::uint32_t root_index, cons
             continue;
         }
 
-        // The sweep, choosing as Bins::best_split does.
+        // The sweep, choosing as Bins::best_split does. The three axes run in one loop, each with its own
+        // best: the choice is a chain of dependent compares per axis, and three independent chains overlap.
+        // Their bests are then taken in axis order under the same rule, which picks what sweeping one axis
+        // after the other picks.
+        double right_area[3][kSweepBelow];
+        {
+            Box acc[3];
+            for (std::uint32_t i = m - 1; i > 0; --i)
+                for (int a = 0; a < 3; ++a) {
+                    const PrimRef& r = local[order[a][b + i]];
+                    acc[a].grow(r.vlo(), r.vhi());
+                    right_area[a][i] = area_of(acc[a]);
+                }
+        }
+        double axis_cost[3];
+        std::int64_t axis_imbalance[3];
+        std::uint32_t axis_left[3] = {0, 0, 0}; // 0: no split taken
+        {
+            Box acc[3];
+            for (int a = 0; a < 3; ++a) {
+                axis_cost[a] = std::numeric_limits<double>::infinity();
+                axis_imbalance[a] = std::numeric_limits<std::int64_t>::max();
+            }
+            for (std::uint32_t i = 0; i + 1 < m; ++i) {
+                const std::int64_t imbalance = std::abs(2 * std::int64_t{i + 1} - std::int64_t{m});
+                for (int a = 0; a < 3; ++a) {
+                    const PrimRef& r = local[order[a][b + i]];
+                    acc[a].grow(r.vlo(), r.vhi());
+                    const double cost = area_of(acc[a]) * (i + 1) + right_area[a][i + 1] * (m - i - 1);
+                    const bool take = (cost < axis_cost[a]) | ((cost == axis_cost[a]) & (imbalance < axis_imbalance[a]));
+                    axis_cost[a] = take ? cost : axis_cost[a];
+                    axis_imbalance[a] = take ? imbalance : axis_imbalance[a];
+                    axis_left[a] = take ? i + 1 : axis_left[a];
+                }
+            }
+        }
         double best_cost = std::numeric_limits<double>::infinity();
         std::int64_t best_imbalance = std::numeric_limits<std::int64_t>::max();
         int best_axis = -1;
         std::uint32_t best_left = 0;
-        double right_area[kSweepBelow];
-        for (int a = 0; a < 3; ++a) {
-            const std::uint8_t* o = order[a] + b;
-            Box acc;
-            for (std::uint32_t i = m - 1; i > 0; --i) {
-                acc.grow(local[o[i]].vlo(), local[o[i]].vhi());
-                right_area[i] = area_of(acc);
+        for (int a = 0; a < 3; ++a)
+            if (axis_left[a] != 0 &&
+                (axis_cost[a] < best_cost || (axis_cost[a] == best_cost && axis_imbalance[a] < best_imbalance))) {
+                best_cost = axis_cost[a];
+                best_imbalance = axis_imbalance[a];
+                best_axis = a;
+                best_left = axis_left[a];
             }
-            acc = Box{};
-            for (std::uint32_t i = 0; i + 1 < m; ++i) {
-                acc.grow(local[o[i]].vlo(), local[o[i]].vhi());
-                const double cost = area_of(acc) * (i + 1) + right_area[i + 1] * (m - i - 1);
-                const std::int64_t imbalance = std::abs(2 * std::int64_t{i + 1} - std::int64_t{m});
-                const bool take = (cost < best_cost) | ((cost == best_cost) & (imbalance < best_imbalance));
-                best_cost = take ? cost : best_cost;
-                best_imbalance = take ? imbalance : best_imbalance;
-                best_axis = take ? a : best_axis;
-                best_left = take ? i + 1 : best_left;
-            }
-        }
         if (m <= settings.max_leaf) {
             // Leaf versus split, both in units of area(node) x cost (MacDonald and Booth 1990).
             const double node_area = area(item.bounds);

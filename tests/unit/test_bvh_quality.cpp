@@ -281,5 +281,35 @@ TEST(BvhQuality, MultiThreadedBuildIsTheSingleThreadedTree)
     }
 }
 
+TEST(BvhQuality, BinnedSweepKeepsTheTieRuleAcrossEmptyBins)
+{
+    // Three equal clusters of 20 triangles at x = 0, 16 and 32, all centroids sharing y and z, so that the
+    // root (60 triangles: binned, 24 bins) splits along x and 21 of its 24 bins are empty. All coordinates
+    // are multiples of 1/256, so the clusters are exact translates and the splits {A | B C} and {A B | C}
+    // cost exactly the same and are equally balanced: the tie rule takes the first found, {A | B C}, as a
+    // sweep over every bin boundary would (the sweep skips the boundaries after empty bins).
+    Soup soup;
+    for (int k = 0; k < 3; ++k)
+        for (int t = 0; t < 20; ++t) {
+            const float x = 16.0f * float(k) + float(t) / 256.0f;
+            soup.push_back({x, 0.0f, 0.0f});
+            soup.push_back({x + 1.0f / 64.0f, 1.0f / 64.0f, 0.0f});
+            soup.push_back({x, 0.0f, 1.0f / 64.0f});
+        }
+    for (int threads : {1, 2}) {
+        BvhBuildOptions o;
+        o.threads = threads;
+        const Bvh bvh = build_bvh(soup, o);
+        expect_valid(bvh, soup, 8, gpu::RS_BVH_STACK_SIZE);
+        ASSERT_EQ(bvh.nodes[0].count, 0u);
+        const gpu::BvhNode& left = bvh.nodes[1];
+        const gpu::BvhNode& right = bvh.nodes[bvh.nodes[0].first];
+        EXPECT_EQ(left.bounds_min.x, 0.0f);
+        EXPECT_LT(left.bounds_max.x, 1.0f);   // cluster A alone
+        EXPECT_EQ(right.bounds_min.x, 16.0f); // clusters B and C
+        EXPECT_GT(right.bounds_max.x, 32.0f);
+    }
+}
+
 } // namespace
 } // namespace rs
