@@ -18,6 +18,7 @@ struct BenchOptions {
     std::vector<std::string> sizes; // --sizes 10k,4M
     std::string only;    // "traversal", "trace", "build" or "path": one part of the suite
     std::string mitsuba; // a Python that imports mitsuba: the path tracer's peer
+    std::optional<float> traversal_cost; // --traversal-cost: the builder's SAH traversal cost instead of its default
     std::string mesh;
     std::string rays;
     bool any_hit = false;
@@ -62,6 +63,10 @@ Command add_bench_command(CLI::App& app)
     sub->add_option("--mitsuba", o->mitsuba,
                     "A Python that imports mitsuba (tools/mitsuba_peer.sh python): Mitsuba 3 renders the shared Cornell "
                     "box beside the path tracer (default: $RAYSTACK_MITSUBA_PYTHON)");
+    sub->add_option("--traversal-cost", o->traversal_cost,
+                    "SAH cost of an inner node relative to a triangle test for the suite's BVH builds (default: the "
+                    "builder's, BvhBuildOptions in host/bvh/bvh.h)")
+        ->check(CLI::Range(0.01f, 100.0f));
     auto* mesh = sub->add_option("--mesh", o->mesh, "External batch: a mesh file (MSH1, see docs/benchmarks.md)");
     auto* rays = sub->add_option("--rays", o->rays, "External batch: a ray file (RAY1)");
     auto* any = sub->add_flag("--any-hit", o->any_hit, "External batch: any-hit (shadow) queries instead of closest hit");
@@ -78,9 +83,10 @@ Command add_bench_command(CLI::App& app)
                 "table and, with --json, one record per measurement. docs/benchmarks.md has the formats and figures.");
     return {sub, [o]() {
         if (!o->mesh.empty()) {
-            if (o->quick || o->smoke || !o->json.empty() || !o->scenes.empty() || !o->only.empty() || !o->mitsuba.empty()) {
-                std::cerr << "raystack: error: --mesh/--rays trace one external batch; --quick, --json, --scene, --only "
-                             "and --mitsuba are for the suite\n";
+            if (o->quick || o->smoke || !o->json.empty() || !o->scenes.empty() || !o->only.empty() || !o->mitsuba.empty() ||
+                o->traversal_cost) {
+                std::cerr << "raystack: error: --mesh/--rays trace one external batch; --quick, --json, --scene, --only, "
+                             "--mitsuba and --traversal-cost are for the suite\n";
                 return 2;
             }
             if (!o->out.empty() && !writable_parent(o->out, "--out"))
@@ -118,6 +124,7 @@ Command add_bench_command(CLI::App& app)
         s.builds_only = o->only == "build";
         s.traces_only = o->only == "trace";
         s.mitsuba_python = o->mitsuba;
+        s.traversal_cost = o->traversal_cost;
         std::ostringstream command;
         command << "raystack bench" << (o->quick ? " --quick" : "") << (o->smoke ? " --smoke" : "");
         for (const std::string& scene : o->scenes)

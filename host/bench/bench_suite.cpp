@@ -23,6 +23,7 @@
 #include "bvh/bvh_traversal.h"
 #include "gpu/vk_check.h"
 #include "gpu/vulkan_context.h"
+#include "shared/primitive_storage.h"
 #include "render/renderer.h"
 #include "scene/scene_error.h"
 
@@ -296,9 +297,12 @@ void Suite::bench_scene(const BenchScene& scene)
     SceneSummary summary{name, triangles};
 
     // BVH build: a fresh build per repeat, 1 thread and all threads.
-    BvhBuildOptions one_thread;
+    BvhBuildOptions costs;
+    if (options_.traversal_cost)
+        costs.traversal_cost = *options_.traversal_cost;
+    BvhBuildOptions one_thread = costs;
     one_thread.threads = 1;
-    BvhBuildOptions all_threads;
+    BvhBuildOptions all_threads = costs;
     all_threads.threads = int(threads_);
     // One-thread builds also record their CPU time: on a loaded machine wall-clock time mostly measures the
     // other processes, CPU time the build's own work (compared with Embree's below).
@@ -318,19 +322,19 @@ void Suite::bench_scene(const BenchScene& scene)
     const Measurement build1 = time_builds ? build_rate(one_thread, &cpu1) : Measurement{};
     const Measurement buildn = time_builds ? build_rate(all_threads, nullptr) : Measurement{};
     const TracedScene traced = prepare_scene(scene.positions, all_threads);
-    const BvhStats stats = bvh_stats(traced.bvh);
+    const BvhStats stats = bvh_stats(traced.bvh, costs);
     // The quality yardstick: an exact SAH sweep at every node over the same triangles, its cost by the same
-    // formula (bvh_stats, default costs). Built once: it is a reference, not a contender.
-    BvhBuildOptions full_sweep;
+    // formula (bvh_stats, the same costs). Built once: it is a reference, not a contender.
+    BvhBuildOptions full_sweep = costs;
     full_sweep.builder = BvhBuilder::full_sweep;
     Bvh sweep_bvh;
     const Measurement build_sweep =
         time_builds ? measure_rate(1, mtris, [&] { return wall_seconds([&] { sweep_bvh = build_bvh(scene.positions, full_sweep); }); })
                     : Measurement{};
-    const double sah_full_sweep = time_builds ? bvh_stats(sweep_bvh).sah_cost : 0.0;
+    const double sah_full_sweep = time_builds ? bvh_stats(sweep_bvh, costs).sah_cost : 0.0;
     const double sah_vs_full_sweep = sah_full_sweep > 0.0 ? stats.sah_cost / sah_full_sweep : 1.0;
     summary.sah_vs_full_sweep = sah_vs_full_sweep;
-    const std::uint64_t trace_bytes = traced.bvh.nodes.size() * sizeof(gpu::BvhNode) + traced.triangles.size() * sizeof(gpu::Triangle);
+    const std::uint64_t trace_bytes = traced.bvh.nodes.size() * sizeof(gpu::BvhNode) + traced.triangles.size() * gpu::primitive_device_bytes;
     const double bytes_per_triangle = triangles ? double(trace_bytes) / double(triangles) : 0.0;
     json base{{"scene", name}, {"triangles", triangles}};
     auto with = [&](json extra) {
@@ -493,7 +497,7 @@ void Suite::bench_scene(const BenchScene& scene)
             r.t_max += slack;
             std::vector<gpu::TraceHit> found;
             if (const auto h = trace_closest(traced.bvh, traced.triangles, Ray{r.origin, r.direction, r.t_min, r.t_max}))
-                found.push_back({h->t, traced.triangles[h->triangle].source});
+                found.push_back({h->t, traced.sources[h->triangle]});
             if (embree) {
                 std::vector<gpu::TraceHit> e;
                 embree->trace(std::span(&r, 1), false, EmbreeApi::single, 1, e);

@@ -33,6 +33,7 @@ struct SuiteOptions {
     bool traces_only = false;         // of the traversal part only the ray batches: no build timings (--only trace)
     std::vector<std::size_t> sizes;   // triangle counts of the generated scenes instead of the suite size's (--sizes)
     std::string mitsuba_python;       // --mitsuba: a Python that imports mitsuba (path_bench.h)
+    std::optional<float> traversal_cost; // the builds' SAH traversal cost (--traversal-cost; else the default)
 };
 
 // Prints the table on `out` and progress on `log`. Returns the exit code: 0, or 1 after a one-line

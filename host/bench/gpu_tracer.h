@@ -15,6 +15,7 @@
 #include "gpu/buffer.h"
 #include "gpu/compute_pipeline.h"
 #include "gpu/vulkan_context.h"
+#include "render/primitive_buffers.h"
 #include "render/storage_windows.h"
 #include "shared/trace_layout.h"
 
@@ -57,9 +58,10 @@ private:
     const VulkanContext& context_;
     TraceBackend backend_;
     Buffer frame_;
-    StorageWindows windows_; // how nodes_ and triangles_ are bound
+    StorageWindows windows_; // how nodes_ and primitives_ are bound
     Buffer nodes_;
-    Buffer triangles_;
+    PrimitiveBuffers primitives_;
+    std::vector<std::uint32_t> sources_; // TracedScene::sources: the hits' leaf slots to input indices
     Buffer unused_; // bound to the integrators' bindings that the kernel does not read
     std::unique_ptr<AccelerationStructure> blas_, tlas_; // ray_query only
     std::unique_ptr<Buffer> rays_;
@@ -67,6 +69,7 @@ private:
     std::unique_ptr<ComputePipeline> pipeline_;
     GpuTimer timer_;
     std::size_t ray_count_ = 0;
+    bool last_any_hit_ = false;
     std::uint64_t scene_bytes_ = 0;
 };
 

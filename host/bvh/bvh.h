@@ -22,7 +22,12 @@ struct BvhBuildOptions {
     int bins = 128;             // SAH bins per axis at the largest nodes; a node of n primitives uses
                                 // clamp(n / 32, min(bins, 24), bins), and nodes of at most 16 an exact sweep
     int max_leaf_size = 8;      // a leaf never holds more triangles than this
-    float traversal_cost = 1.0f; // SAH cost of visiting an inner node, relative to one triangle test
+    // SAH cost of visiting an inner node, relative to one triangle test (MacDonald and Booth 1990). Visiting an
+    // inner node tests both child boxes, and on lavapipe a slab test costs more than a watertight triangle
+    // test (71 against 113 million tests/s, docs/benchmarks.md "Inner loop, both ways"), so a visit costs
+    // about three triangle tests; 2.5 gave the same rays/s as 1 within this machine's noise with leaves of
+    // 3-5 triangles instead of 1-2, a third fewer bytes (docs/benchmarks.md, "Leaves and primitives").
+    float traversal_cost = 2.5f;
     float triangle_cost = 1.0f;
     int threads = 0;             // build threads (0: all hardware threads, at most 16); the tree is the same for any
     // The deepest tree allowed (root = 1), clamped to [1, RS_BVH_STACK_SIZE]. The two levels of an instanced

@@ -34,7 +34,7 @@ void main()
         Hit hit;
         if (trace_closest(ray.origin, ray.direction, ray.t_min, ray.t_max, hit)) {
             result.t = hit.t;
-            result.primitive = load_triangle(hit.triangle).source;
+            result.primitive = hit.triangle;
         }
     }
     trace_hits[index] = result;

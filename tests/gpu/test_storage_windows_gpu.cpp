@@ -34,7 +34,8 @@
 namespace rs {
 namespace {
 
-// 2^10 triangles (48 bytes) and 2^10 nodes (32 bytes: 1536, rounded down to a power of two) per window.
+// 2^10 primitives (the 48-byte shading records decide) and 2^10 nodes (32 bytes: 1536, rounded down to a
+// power of two) per window.
 constexpr std::uint64_t kTraceWindowBytes = 1024 * 48;
 
 class StorageWindowsGpu : public ::testing::Test {
@@ -47,7 +48,10 @@ protected:
     // also brute force over every triangle.
     void expect_windowed_agreement(const bench::BenchScene& scene, const std::vector<gpu::TraceRay>& rays, bool any_hit)
     {
-        const bench::TracedScene traced = bench::prepare_scene(scene.positions, {});
+        // Leaves of one or two triangles (traversal cost 1), so that the nodes span three windows too.
+        BvhBuildOptions small_leaves;
+        small_leaves.traversal_cost = 1.0f;
+        const bench::TracedScene traced = bench::prepare_scene(scene.positions, small_leaves);
         bench::GpuTracer tracer(context, traced, bench::TraceBackend::bvh, kTraceWindowBytes);
         const StorageWindows& w = tracer.storage_windows();
         ASSERT_TRUE(w.windowed);
@@ -73,7 +77,7 @@ protected:
         for (std::size_t i = 0; i < rays.size(); ++i) {
             const gpu::TraceRay& r = rays[i];
             const std::optional<Hit> b = test::brute_force_closest(traced.triangles, Ray{r.origin, r.direction, r.t_min, r.t_max});
-            const std::uint32_t expected = b ? traced.triangles[b->triangle].source : gpu::RS_TRACE_MISS;
+            const std::uint32_t expected = b ? traced.sources[b->triangle] : gpu::RS_TRACE_MISS;
             if (gpu_hits[i].primitive != expected || (b && std::abs(gpu_hits[i].t - b->t) > 1e-5f * std::max(1.0f, b->t)))
                 ++mismatches;
         }
@@ -168,8 +172,9 @@ TEST_F(StorageWindowsGpu, SceneWithinOneWindowIsNotWindowed)
     const StorageWindows w = plan_storage_windows(context, 1000, 1000);
     EXPECT_FALSE(w.windowed);
     EXPECT_LE(std::uint64_t(sizeof(gpu::BvhNode)) << w.node_shift, context.info().max_storage_buffer_range);
-    EXPECT_LE(std::uint64_t(sizeof(gpu::Triangle)) << w.primitive_shift, context.info().max_storage_buffer_range);
-    EXPECT_GT(std::uint64_t(sizeof(gpu::Triangle)) << (w.primitive_shift + 1), context.info().max_storage_buffer_range);
+    // The primitive windows are sized by the largest per-primitive record (shading normals, 48 bytes).
+    EXPECT_LE(std::uint64_t(sizeof(gpu::TriangleShading)) << w.primitive_shift, context.info().max_storage_buffer_range);
+    EXPECT_GT(std::uint64_t(sizeof(gpu::TriangleShading)) << (w.primitive_shift + 1), context.info().max_storage_buffer_range);
 }
 
 // Windows multiply a kernel's storage-buffer descriptors (four per windowed array); a device whose

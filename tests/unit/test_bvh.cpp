@@ -91,7 +91,7 @@ std::vector<gpu::Triangle> leaf_triangles(const Soup& soup, const Bvh& bvh)
     std::vector<gpu::Triangle> tris;
     tris.reserve(bvh.prim_order.size());
     for (std::uint32_t id : bvh.prim_order)
-        tris.push_back(gpu::Triangle{soup[3 * id], 0u, soup[3 * id + 1], id, soup[3 * id + 2], 0u});
+        tris.push_back(gpu::Triangle{soup[3 * id], 0u, soup[3 * id + 1], 0u, soup[3 * id + 2]});
     return tris;
 }
 
@@ -502,7 +502,7 @@ TEST(Bvh, NonFiniteTrianglesAreExcluded)
     for (int r = 0; r < 2000; ++r) {
         const std::optional<Hit> hit = trace_closest(bvh, tris, random_ray(rng));
         if (hit) {
-            EXPECT_FALSE(excluded[tris[hit->triangle].source]);
+            EXPECT_FALSE(excluded[bvh.prim_order[hit->triangle]]);
         }
     }
 }
@@ -537,6 +537,7 @@ TEST(Bvh, TwoTrianglesSplitIntoTwoLeaves)
     const Soup soup = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {3, 0, 0}, {4, 0, 0}, {3, 1, 0}};
     BvhBuildOptions options;
     options.max_leaf_size = 1;
+    options.traversal_cost = 1.0f; // the cost the expected value below is written with
     const Bvh bvh = build_bvh(soup, options);
     check_invariants(bvh, soup, 1);
     ASSERT_EQ(bvh.nodes.size(), 3u);
