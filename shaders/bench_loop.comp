@@ -6,7 +6,6 @@
 // the arithmetic of shared/intersect.h and the loop, which is what lavapipe's code generation decides.
 
 #include "shared/intersect.h"
-#include "shared/primitive_storage.h"
 #include "shared/trace_layout.h"
 
 layout(local_size_x = RS_TRACE_WORKGROUP_SIZE) in;
@@ -14,7 +13,7 @@ layout(local_size_x = RS_TRACE_WORKGROUP_SIZE) in;
 layout(std430, set = 0, binding = RS_LOOP_BINDING_RAYS) readonly buffer RayBlock { TraceRay rays[]; };
 layout(std430, set = 0, binding = RS_LOOP_BINDING_BOXES) readonly buffer BoxBlock { BvhNode boxes[]; };
 // The same binding read as triangles in the triangle mode (a buffer may be declared with either type).
-layout(std430, set = 0, binding = RS_LOOP_BINDING_BOXES) readonly buffer VertexBlock { PrimitiveVertices triangles[]; };
+layout(std430, set = 0, binding = RS_LOOP_BINDING_BOXES) readonly buffer TriangleBlock { Triangle triangles[]; };
 layout(std430, set = 0, binding = RS_LOOP_BINDING_RESULTS) writeonly buffer ResultBlock { uint results[]; };
 layout(push_constant) uniform LoopBlock { DispatchParams loop; };
 
@@ -37,8 +36,8 @@ void main()
             for (uint i = 0u; i < loop.tile.y; ++i) {
                 float t;
                 vec3 bary;
-                Triangle tri = stored_primitive(triangles[i], 0u);
-                hits += intersect_triangle(wr, tri.v0, tri.v1, tri.v2, ray.t_min, ray.t_max, t, bary) ? 1u : 0u;
+                hits += intersect_triangle(wr, triangles[i].v0, triangles[i].v1, triangles[i].v2, ray.t_min,
+                                           ray.t_max, t, bary) ? 1u : 0u;
             }
     }
     results[index] = hits;

@@ -18,7 +18,6 @@
 #include "scene/scene_defaults.h"
 #include "scene/scene_error.h"
 #include "scene/scene_loader.h"
-#include "shared/primitive_storage.h"
 
 namespace rs::app {
 
@@ -81,7 +80,7 @@ void print_stats(const PackedScene& packed)
                  packed.triangles.size(), s.build_seconds,
                  s.build_seconds > 0 ? double(packed.triangles.size()) / s.build_seconds * 1e-6 : 0.0, s.node_count,
                  s.leaf_count, s.min_leaf_size, s.max_leaf_size, s.mean_leaf_size, s.depth, s.sah_cost,
-                 packed.bvh.nodes.size() * sizeof(gpu::BvhNode) + packed.triangles.size() * gpu::primitive_device_bytes +
+                 packed.bvh.nodes.size() * sizeof(gpu::BvhNode) + packed.triangles.size() * sizeof(gpu::Triangle) +
                      packed.shading.size() * sizeof(gpu::TriangleShading));
     const InstancingStats& i = packed.instancing;
     if (i.instances > 0)

@@ -23,7 +23,6 @@
 #include "bvh/bvh_traversal.h"
 #include "gpu/vk_check.h"
 #include "gpu/vulkan_context.h"
-#include "shared/primitive_storage.h"
 #include "render/renderer.h"
 #include "scene/scene_error.h"
 
@@ -334,7 +333,7 @@ void Suite::bench_scene(const BenchScene& scene)
     const double sah_full_sweep = time_builds ? bvh_stats(sweep_bvh, costs).sah_cost : 0.0;
     const double sah_vs_full_sweep = sah_full_sweep > 0.0 ? stats.sah_cost / sah_full_sweep : 1.0;
     summary.sah_vs_full_sweep = sah_vs_full_sweep;
-    const std::uint64_t trace_bytes = traced.bvh.nodes.size() * sizeof(gpu::BvhNode) + traced.triangles.size() * gpu::primitive_device_bytes;
+    const std::uint64_t trace_bytes = traced.bvh.nodes.size() * sizeof(gpu::BvhNode) + traced.triangles.size() * sizeof(gpu::Triangle);
     const double bytes_per_triangle = triangles ? double(trace_bytes) / double(triangles) : 0.0;
     json base{{"scene", name}, {"triangles", triangles}};
     auto with = [&](json extra) {
@@ -497,7 +496,7 @@ void Suite::bench_scene(const BenchScene& scene)
             r.t_max += slack;
             std::vector<gpu::TraceHit> found;
             if (const auto h = trace_closest(traced.bvh, traced.triangles, Ray{r.origin, r.direction, r.t_min, r.t_max}))
-                found.push_back({h->t, traced.sources[h->triangle]});
+                found.push_back({h->t, traced.triangles[h->triangle].source});
             if (embree) {
                 std::vector<gpu::TraceHit> e;
                 embree->trace(std::span(&r, 1), false, EmbreeApi::single, 1, e);

@@ -42,7 +42,7 @@ std::vector<gpu::TraceHit> trace_on_cpu(const TracedScene& scene, std::span<cons
                 if (trace_any(scene.bvh, scene.triangles, ray))
                     hits[i] = {r.t_max, 0u};
             } else if (auto hit = trace_closest(scene.bvh, scene.triangles, ray)) {
-                hits[i] = {hit->t, scene.sources[hit->triangle]};
+                hits[i] = {hit->t, scene.triangles[hit->triangle].source};
             }
         }
     });

@@ -7,7 +7,6 @@
 
 #include "gpu/vk_check.h"
 #include "render/renderer.h"
-#include "shared/primitive_storage.h"
 #include "shared/ray_query_layout.h"
 
 namespace rs::bench {
@@ -28,11 +27,13 @@ void check_range(const VulkanContext& context, std::uint64_t bytes, const char* 
                                mib(limit) + " (" + context.info().name + ")");
 }
 
-// The ray-query backend's acceleration structures read the triangles' vertices straight from the vertex
-// buffer: PrimitiveVertices is v0, v1, v2 as packed floats, so triangle i's vertices are 3i .. 3i + 2 at
-// stride 12 (no index buffer).
-constexpr VkDeviceSize kVertexStride = 3 * sizeof(float);
-static_assert(sizeof(gpu::PrimitiveVertices) == 3 * kVertexStride);
+// The ray-query backend's acceleration structures read the triangles' vertices straight from the triangle
+// buffer: v0, v1, v2 of gpu::Triangle lie 16 bytes apart, so triangle i's vertices are 3i .. 3i + 2 at
+// stride 16 (no index buffer).
+constexpr VkDeviceSize kVertexStride = offsetof(gpu::Triangle, v1) - offsetof(gpu::Triangle, v0);
+static_assert(offsetof(gpu::Triangle, v0) == 0 && kVertexStride == 16 &&
+              offsetof(gpu::Triangle, v2) - offsetof(gpu::Triangle, v1) == kVertexStride &&
+              sizeof(gpu::Triangle) == 3 * kVertexStride);
 
 VkBufferUsageFlags triangle_usage(TraceBackend backend)
 {
@@ -50,9 +51,9 @@ TraceBackend checked(const VulkanContext& context, const TracedScene& scene, Tra
         throw GpuError("ray query: not offered by this device (" + context.info().name + ", " + context.info().driver_info + ")");
     if (scene.triangles.empty())
         throw GpuError("ray query backend: the scene has no triangles");
-    for (std::size_t i = 0; i < scene.triangles.size(); ++i)
-        if ((scene.triangles[i].flags & (gpu::RS_PRIMITIVE_KIND_MASK | gpu::RS_TRIANGLE_HIT_FILTERED)) != 0)
-            throw GpuError("ray query backend: triangle " + std::to_string(scene.sources[i]) +
+    for (const gpu::Triangle& t : scene.triangles)
+        if ((t.flags & (gpu::RS_PRIMITIVE_KIND_MASK | gpu::RS_TRIANGLE_HIT_FILTERED)) != 0)
+            throw GpuError("ray query backend: triangle " + std::to_string(t.source) +
                            " is an analytic shape or has a hit filter; only the BVH backend traces those");
     return backend;
 }
@@ -65,10 +66,11 @@ gpu::FrameParams frame_for(const TracedScene& scene)
     return f;
 }
 
-// The nodes: plan_storage_windows checked their size, and they are bound as windows.
-Buffer windowed(const VulkanContext& context, std::span<const gpu::BvhNode> nodes)
+// The nodes and triangles: plan_storage_windows checked their sizes, and they are bound as windows.
+template <class T>
+Buffer windowed(const VulkanContext& context, std::span<const T> values, VkBufferUsageFlags extra_usage = 0)
 {
-    return make_device_buffer(context, std::as_bytes(nodes), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    return make_device_buffer(context, std::as_bytes(values), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | extra_usage);
 }
 
 } // namespace
@@ -83,8 +85,7 @@ GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, Tra
       // The ray-query kernel reads no nodes: an empty buffer stands in for them.
       nodes_(windowed(context, backend == TraceBackend::bvh ? std::span<const gpu::BvhNode>(scene.bvh.nodes)
                                                             : std::span<const gpu::BvhNode>())),
-      primitives_(context, scene.triangles, triangle_usage(backend)),
-      sources_(scene.sources),
+      triangles_(windowed(context, std::span<const gpu::Triangle>(scene.triangles), triangle_usage(backend))),
       unused_(context, 256, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, Buffer::Memory::device),
       timer_(context)
 {
@@ -96,12 +97,12 @@ GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, Tra
     bindings[gpu::RS_BINDING_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     if (ray_query) {
         blas_ = std::make_unique<AccelerationStructure>(AccelerationStructure::bottom_level(
-            context, primitives_.vertices(), std::uint32_t(scene.triangles.size()), kVertexStride));
+            context, triangles_, std::uint32_t(scene.triangles.size()), kVertexStride));
         tlas_ = std::make_unique<AccelerationStructure>(AccelerationStructure::top_level(context, *blas_));
         bindings[gpu::RS_BINDING_TRACE_TLAS] = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
-        scene_bytes_ = primitives_.bytes() + blas_->bytes() + tlas_->bytes();
+        scene_bytes_ = scene.triangles.size() * sizeof(gpu::Triangle) + blas_->bytes() + tlas_->bytes();
     } else {
-        scene_bytes_ = scene.bvh.nodes.size() * sizeof(gpu::BvhNode) + primitives_.bytes();
+        scene_bytes_ = scene.bvh.nodes.size() * sizeof(gpu::BvhNode) + scene.triangles.size() * sizeof(gpu::Triangle);
     }
     pipeline_ = std::make_unique<ComputePipeline>(context, ray_query ? "trace_rays_rq" : "trace_rays", bindings,
                                                   std::uint32_t(sizeof(gpu::DispatchParams)),
@@ -112,7 +113,7 @@ GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, Tra
             pipeline_->bind_buffer(b, unused_);
     pipeline_->bind_buffer(gpu::RS_BINDING_FRAME, frame_);
     bind_storage_windows(*pipeline_, gpu::RS_BINDING_NODES, nodes_, sizeof(gpu::BvhNode), windows_.node_shift);
-    primitives_.bind(*pipeline_, windows_);
+    bind_storage_windows(*pipeline_, gpu::RS_BINDING_TRIANGLES, triangles_, sizeof(gpu::Triangle), windows_.primitive_shift);
     if (ray_query)
         pipeline_->bind_acceleration_structure(gpu::RS_BINDING_TRACE_TLAS, tlas_->handle());
     set_rays({});
@@ -136,7 +137,6 @@ void GpuTracer::set_rays(std::span<const gpu::TraceRay> rays)
 double GpuTracer::trace(bool any_hit)
 {
     double seconds = 0.0;
-    last_any_hit_ = any_hit;
     for (std::size_t first = 0; first < ray_count_; first += rays_per_submission) {
         gpu::DispatchParams params{};
         const std::uint32_t count = std::uint32_t(std::min<std::size_t>(rays_per_submission, ray_count_ - first));
@@ -165,11 +165,6 @@ std::vector<gpu::TraceHit> GpuTracer::hits() const
     std::vector<gpu::TraceHit> hits(ray_count_);
     if (!hits.empty())
         download(context_, *hits_, std::as_writable_bytes(std::span(hits)));
-    // Closest hits come as leaf slots (shared/trace_layout.h); any-hit queries report 0 for "blocked".
-    if (!last_any_hit_)
-        for (gpu::TraceHit& h : hits)
-            if (h.primitive != gpu::RS_TRACE_MISS)
-                h.primitive = sources_.at(h.primitive);
     return hits;
 }
 

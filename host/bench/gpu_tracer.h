@@ -15,7 +15,6 @@
 #include "gpu/buffer.h"
 #include "gpu/compute_pipeline.h"
 #include "gpu/vulkan_context.h"
-#include "render/primitive_buffers.h"
 #include "render/storage_windows.h"
 #include "shared/trace_layout.h"
 
@@ -58,10 +57,9 @@ private:
     const VulkanContext& context_;
     TraceBackend backend_;
     Buffer frame_;
-    StorageWindows windows_; // how nodes_ and primitives_ are bound
+    StorageWindows windows_; // how nodes_ and triangles_ are bound
     Buffer nodes_;
-    PrimitiveBuffers primitives_;
-    std::vector<std::uint32_t> sources_; // TracedScene::sources: the hits' leaf slots to input indices
+    Buffer triangles_;
     Buffer unused_; // bound to the integrators' bindings that the kernel does not read
     std::unique_ptr<AccelerationStructure> blas_, tlas_; // ray_query only
     std::unique_ptr<Buffer> rays_;
@@ -69,7 +67,6 @@ private:
     std::unique_ptr<ComputePipeline> pipeline_;
     GpuTimer timer_;
     std::size_t ray_count_ = 0;
-    bool last_any_hit_ = false;
     std::uint64_t scene_bytes_ = 0;
 };
 

@@ -11,7 +11,6 @@
 #include "gpu/compute_pipeline.h"
 #include "gpu/vk_check.h"
 #include "shared/intersect.h"
-#include "shared/primitive_storage.h"
 #include "shared/trace_layout.h"
 
 namespace rs::bench {
@@ -23,7 +22,6 @@ struct LoopData {
     std::vector<gpu::TraceRay> rays;
     std::vector<gpu::BvhNode> boxes;
     std::vector<gpu::Triangle> triangles;
-    std::vector<gpu::PrimitiveVertices> vertices; // the triangles as the device stores them
 };
 
 LoopData make_data(std::uint32_t rays, std::uint32_t primitives)
@@ -45,7 +43,6 @@ LoopData make_data(std::uint32_t rays, std::uint32_t primitives)
         t.v1 = c + glm::vec3(h, -h, 0.3f * h);
         t.v2 = c + glm::vec3(0.0f, h, -0.3f * h);
         d.triangles.push_back(t);
-        d.vertices.push_back(gpu::primitive_vertices(t));
     }
     return d;
 }
@@ -87,7 +84,7 @@ InnerLoopResult run_inner_loop(const VulkanContext& context, LoopKind kind, std:
     Buffer primitive_buffer =
         kind == LoopKind::boxes
             ? make_device_buffer(context, std::as_bytes(std::span(data.boxes)), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT)
-            : make_device_buffer(context, std::as_bytes(std::span(data.vertices)), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+            : make_device_buffer(context, std::as_bytes(std::span(data.triangles)), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
     Buffer results(context, std::size_t(rays) * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                    Buffer::Memory::device);
     ComputePipeline pipeline(context, "bench_loop", std::vector<VkDescriptorType>(3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER),

@@ -17,9 +17,9 @@ TracedScene prepare_scene(std::span<const glm::vec3> positions, const BvhBuildOp
         t.v0 = positions[3 * std::size_t(source)];
         t.v1 = positions[3 * std::size_t(source) + 1];
         t.v2 = positions[3 * std::size_t(source) + 2];
+        t.source = source;
         scene.triangles.push_back(t);
     }
-    scene.sources = scene.bvh.prim_order;
     return scene;
 }
 

@@ -1,5 +1,5 @@
-// A benchmark scene prepared for tracing: its BVH (built with the options given), the triangles in leaf
-// order as the GPU reads them, and each one's input index.
+// A benchmark scene prepared for tracing: its BVH (built with the options given) and the triangles in
+// leaf order as the GPU reads them, each carrying its input index in Triangle::source.
 #pragma once
 
 #include <span>
@@ -13,7 +13,6 @@ namespace rs::bench {
 struct TracedScene {
     Bvh bvh;
     std::vector<gpu::Triangle> triangles; // leaf order
-    std::vector<std::uint32_t> sources;   // same order: the triangle's index in the input (bvh.prim_order)
 };
 
 // Builds the BVH and orders the triangles; `seconds` receives the build time of build_bvh alone.

@@ -25,8 +25,9 @@ struct BvhBuildOptions {
     // SAH cost of visiting an inner node, relative to one triangle test (MacDonald and Booth 1990). Visiting an
     // inner node tests both child boxes, and on lavapipe a slab test costs more than a watertight triangle
     // test (71 against 113 million tests/s, docs/benchmarks.md "Inner loop, both ways"), so a visit costs
-    // about three triangle tests; 2.5 gave the same rays/s as 1 within this machine's noise with leaves of
-    // 3-5 triangles instead of 1-2, a third fewer bytes (docs/benchmarks.md, "Leaves and primitives").
+    // about three triangle tests. 2.5 makes leaves of 3-5 triangles instead of 1-2 and a fifth to a third
+    // fewer device bytes, for about 5% of the rays/s of 1 on 10k-100k scenes and more rays/s at 4M
+    // (docs/benchmarks.md, "2026-12-17, afternoon").
     float traversal_cost = 2.5f;
     float triangle_cost = 1.0f;
     int threads = 0;             // build threads (0: all hardware threads, at most 16); the tree is the same for any

@@ -8,8 +8,6 @@
 #include "packed/hit_filter.h"
 #include "packed/primitives.h"
 #include "scene/material.h"
-#include "scene/scene_error.h"
-#include "shared/primitive_storage.h"
 #include "shared/tangent_encoding.h"
 
 namespace rs {
@@ -35,7 +33,7 @@ gpu::Light to_gpu_light(const Light& light)
     return g;
 }
 
-std::vector<gpu::Emitter> build_emitters(const std::vector<gpu::Triangle>& triangles, const std::vector<std::uint32_t>& sources,
+std::vector<gpu::Emitter> build_emitters(const std::vector<gpu::Triangle>& triangles,
                                          const std::vector<gpu::Material>& materials)
 {
     // Power of a Lambertian emitter: pi x radiance x area (per face), taken in luminance (Rec. 709 Y).
@@ -54,16 +52,16 @@ std::vector<gpu::Emitter> build_emitters(const std::vector<gpu::Triangle>& trian
         total += power.back();
     }
     // Grouped by material, so that an area light's primitives (it owns its material) are one range; within
-    // a material in scene order (PackedScene::sources), not leaf order, so that the table does not depend on
+    // a material in scene order (Triangle::source), not leaf order, so that the table does not depend on
     // how the BVH was built: the instanced and the flattened packing of a scene (docs/instancing.md) have
     // different world BLASes, but pick the same emitter for the same random number.
     std::vector<std::size_t> order(emitters.size());
     for (std::size_t k = 0; k < order.size(); ++k)
         order[k] = k;
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-        const std::uint32_t pa = emitters[a].primitive, pb = emitters[b].primitive;
-        return triangles[pa].material != triangles[pb].material ? triangles[pa].material < triangles[pb].material
-                                                                 : sources[pa] < sources[pb];
+        const gpu::Triangle& ta = triangles[emitters[a].primitive];
+        const gpu::Triangle& tb = triangles[emitters[b].primitive];
+        return ta.material != tb.material ? ta.material < tb.material : ta.source < tb.source;
     });
     std::vector<gpu::Emitter> sorted_emitters;
     std::vector<double> sorted_power;
@@ -89,9 +87,9 @@ void append_triangle(PackedScene& packed, const TriangleSoup& soup, std::uint32_
     t.v1 = soup.positions[3 * index + 1];
     t.v2 = soup.positions[3 * index + 2];
     t.material = soup.materials[index];
+    t.source = source;
     t.flags = gpu::RS_TRIANGLE_HAS_NORMALS;
     packed.triangles.push_back(t);
-    packed.sources.push_back(source);
     gpu::TriangleShading s{};
     // w: the vertex tangent, packed (shared/tangent_encoding.h); 0.0 when the mesh has none.
     auto tangent = [&](int k) {
@@ -108,10 +106,6 @@ void append_triangle(PackedScene& packed, const TriangleSoup& soup, std::uint32_
 
 PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options, Instancing instancing)
 {
-    if (scene.materials.size() > gpu::RS_MATERIAL_INDEX_LIMIT)
-        throw SceneError("the scene has " + std::to_string(scene.materials.size()) + " materials, over the " +
-                         std::to_string(gpu::RS_MATERIAL_INDEX_LIMIT) + " a primitive's attribute word can name " +
-                         "(shared/primitive_storage.h)");
     PackedScene packed;
     // Meshes placed more than once are stored once with their own BLAS (docs/instancing.md); the rest is
     // flattened into the world BLAS as a scene without repeated meshes always is.
@@ -141,13 +135,13 @@ PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options, Insta
     packed.bvh_stats.build_seconds = seconds;
 
     packed.triangles.reserve(packed.bvh.prim_order.size());
-    packed.sources.reserve(packed.bvh.prim_order.size());
     packed.shading.reserve(packed.bvh.prim_order.size());
     for (std::uint32_t source : packed.bvh.prim_order) {
         if (source >= soup.size()) {
             const Shape& shape = scene.shapes[source - soup.size()];
-            packed.triangles.push_back(to_gpu_primitive(shape));
-            packed.sources.push_back(source);
+            gpu::Triangle t = to_gpu_primitive(shape);
+            t.source = source;
+            packed.triangles.push_back(t);
             packed.shading.push_back(gpu::TriangleShading{});
             packed.texcoords.push_back(gpu::TriangleTexcoords{});
             Bounds b = shape_bounds(shape);
@@ -170,7 +164,7 @@ PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options, Insta
     flag_hit_filtered(packed.triangles, packed.materials);
     for (const Light& l : scene.lights)
         packed.lights.push_back(to_gpu_light(l));
-    packed.emitters = build_emitters(packed.triangles, packed.sources, packed.materials);
+    packed.emitters = build_emitters(packed.triangles, packed.materials);
     // An area light's emitters: the range of the table whose primitives have its material.
     for (std::size_t i = 0; i < scene.lights.size(); ++i) {
         if (scene.lights[i].kind != Light::Kind::area)

@@ -23,10 +23,8 @@ struct PackedScene {
     BvhStats bvh_stats;                         // of the world BLAS; build_seconds measured here
     std::vector<gpu::Triangle> triangles;       // leaf order: triangles[i] is primitive bvh.prim_order[i], which
                                                 // counts the flattened triangles, then Scene::shapes; after the
-                                                // world BLAS's, each instanced mesh's in object space
-    std::vector<std::uint32_t> sources;         // same order: the primitive's index in that count (for an
-                                                // instanced mesh's: the triangle's index in its mesh), for
-                                                // tests, picking and the emitter order; host only
+                                                // world BLAS's, each instanced mesh's in object space (source: the
+                                                // triangle's index in its mesh)
     std::vector<gpu::TriangleShading> shading;  // same order
     std::vector<gpu::TriangleTexcoords> texcoords; // same order (zeros for analytic shapes)
     std::vector<gpu::Material> materials;
@@ -45,14 +43,14 @@ PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options = {},
                        Instancing instancing = Instancing::automatic);
 
 // Appends soup triangle `index` (its vertices, material, vertex normals and tangents, texture coordinates)
-// to the primitive, source, shading and texcoord arrays.
+// to the primitive, shading and texcoord arrays, with Triangle::source = source.
 void append_triangle(PackedScene& packed, const TriangleSoup& soup, std::uint32_t index, std::uint32_t source);
 
 gpu::Light to_gpu_light(const Light& light);
 
 // The emitter table of a packed scene: every primitive with emission and positive area, with its
 // probability in proportion to its emitted power; grouped by material (layout.h, Emitter).
-std::vector<gpu::Emitter> build_emitters(const std::vector<gpu::Triangle>& triangles, const std::vector<std::uint32_t>& sources,
+std::vector<gpu::Emitter> build_emitters(const std::vector<gpu::Triangle>& triangles,
                                          const std::vector<gpu::Material>& materials);
 
 // The path tracer's path length convention (shaders/path.comp, docs/path-tracing.md): at most 16 segments

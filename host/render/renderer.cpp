@@ -57,7 +57,7 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
                                     std::max({scene.triangles.size(), scene.shading.size(), scene.texcoords.size()}),
                                     window_bytes)),
       nodes_(windowed_buffer(context, scene.bvh.nodes)),
-      primitives_(context, scene.triangles),
+      triangles_(windowed_buffer(context, scene.triangles)),
       shading_(windowed_buffer(context, scene.shading)),
       materials_(storage_buffer(context, scene.materials, "materials")),
       lights_(storage_buffer(context, scene.lights, "lights")),
@@ -88,7 +88,7 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
         pipeline_->bind_sampled_images(bindless_->descriptors());
     pipeline_->bind_buffer(gpu::RS_BINDING_FRAME, frame_buffer_);
     bind_storage_windows(*pipeline_, gpu::RS_BINDING_NODES, nodes_, sizeof(gpu::BvhNode), windows_.node_shift);
-    primitives_.bind(*pipeline_, windows_);
+    bind_storage_windows(*pipeline_, gpu::RS_BINDING_TRIANGLES, triangles_, sizeof(gpu::Triangle), windows_.primitive_shift);
     bind_storage_windows(*pipeline_, gpu::RS_BINDING_SHADING, shading_, sizeof(gpu::TriangleShading), windows_.primitive_shift);
     pipeline_->bind_buffer(gpu::RS_BINDING_MATERIALS, materials_);
     pipeline_->bind_buffer(gpu::RS_BINDING_LIGHTS, lights_);
@@ -110,8 +110,7 @@ Renderer::~Renderer() = default;
 std::vector<Renderer::DeviceBuffer> Renderer::device_buffers() const
 {
     std::vector<DeviceBuffer> buffers{{"frame", frame_buffer_.size()},         {"nodes", nodes_.size()},
-            {"triangles", primitives_.vertices().size()}, {"primitive attributes", primitives_.attributes().size()},
-            {"shading", shading_.size()},
+            {"triangles", triangles_.size()},        {"shading", shading_.size()},
             {"texcoords", texcoords_.size()},        {"instances", instances_.size()},
             {"materials", materials_.size()},        {"lights", lights_.size()},
             {"emitters", emitters_.size()},          {"environment", environment_.size()},

@@ -15,7 +15,6 @@
 #include "gpu/vulkan_context.h"
 #include "image/image.h"
 #include "packed/packed_scene.h"
-#include "render/primitive_buffers.h"
 #include "render/storage_windows.h"
 #include "render/texture_path.h"
 
@@ -87,9 +86,9 @@ private:
     TexturePath texture_path_;
     std::unique_ptr<BindlessTextures> bindless_; // images and samplers of the bindless path
     Buffer frame_buffer_;
-    StorageWindows windows_; // how nodes_, primitives_, shading_ and texcoords_ are bound
+    StorageWindows windows_; // how nodes_, triangles_, shading_ and texcoords_ are bound
     Buffer nodes_;
-    PrimitiveBuffers primitives_;
+    Buffer triangles_;
     Buffer shading_;
     Buffer materials_;
     Buffer lights_;

@@ -7,7 +7,6 @@
 #include "gpu/vk_check.h"
 #include "render/renderer.h"
 #include "shared/layout.h"
-#include "shared/primitive_storage.h"
 #include "shared/storage_windows.h"
 
 namespace rs {
@@ -92,21 +91,11 @@ StorageWindows plan_storage_windows(const VulkanContext& context, std::uint64_t 
     const std::uint64_t bytes = window_bytes > 0 ? std::min(window_bytes, limits.range) : limits.range;
     StorageWindows w;
     w.node_shift = window_shift(bytes, sizeof(gpu::BvhNode), limits.alignment, "BVH nodes");
-    // The primitive arrays share one window count, so the largest element decides it; the 36-byte vertices'
-    // windows are then three quarters full. Their offsets, (36 << shift) = (9 << (shift + 2)) bytes, are
-    // multiples of the alignment whenever the shading records' are.
-    static_assert(sizeof(gpu::TriangleShading) == sizeof(gpu::TriangleTexcoords) &&
-                      sizeof(gpu::PrimitiveVertices) < sizeof(gpu::TriangleShading),
-                  "the largest per-primitive record sets the primitive window size");
-    w.primitive_shift = window_shift(bytes, sizeof(gpu::TriangleShading), limits.alignment, "triangles");
+    w.primitive_shift = window_shift(bytes, sizeof(gpu::Triangle), limits.alignment, "triangles");
+    static_assert(sizeof(gpu::TriangleShading) == sizeof(gpu::Triangle) && sizeof(gpu::TriangleTexcoords) == sizeof(gpu::Triangle),
+                  "the primitive arrays share one window size");
     check_array(context, limits, nodes, sizeof(gpu::BvhNode), w.node_shift, "BVH nodes");
-    check_array(context, limits, primitives, sizeof(gpu::TriangleShading), w.primitive_shift, "triangles");
-    // The attribute words are one descriptor: at most 4 << shift primitives pass check_array, and
-    // 48 << shift bytes fit the range, so their 4 bytes each take at most a third of it. Checked all the same.
-    if (primitives * sizeof(gpu::uint) > limits.range)
-        throw DeviceLimitError("the scene's primitive attributes (" + std::to_string(primitives) + ") need " +
-                               mib(primitives * sizeof(gpu::uint)) + ", over the device's maxStorageBufferRange of " +
-                               mib(limits.range) + " (" + context.info().name + ")");
+    check_array(context, limits, primitives, sizeof(gpu::Triangle), w.primitive_shift, "triangles");
     w.windowed = nodes > (std::uint64_t(1) << w.node_shift) || primitives > (std::uint64_t(1) << w.primitive_shift);
     return w;
 }

@@ -1,4 +1,4 @@
-// The per-node and per-primitive arrays (BvhNode[], PrimitiveVertices[], TriangleShading[], TriangleTexcoords[]),
+// The per-node and per-primitive arrays (BvhNode[], Triangle[], TriangleShading[], TriangleTexcoords[]),
 // each bound as RS_STORAGE_WINDOWS windows of one buffer (shared/storage_windows.h), and the one accessor
 // per array that every shader reads them through: load_node, load_triangle, load_shading, load_texcoords.
 // A scene whose arrays all fit one window (the host sets RS_SPEC_WINDOWED false) gets a kernel whose
@@ -7,7 +7,6 @@
 #define RAYSTACK_LIB_STORAGE_WINDOWS_GLSL
 
 #include "shared/layout.h"
-#include "shared/primitive_storage.h"
 #include "shared/storage_windows.h"
 #include "shared/texture_layout.h"
 
@@ -19,15 +18,12 @@ layout(constant_id = RS_SPEC_PRIMITIVE_WINDOW_SHIFT) const uint rs_primitive_win
 
 layout(std430, set = 0, binding = RS_BINDING_NODES) readonly buffer NodeBlock { BvhNode nodes[]; }
 node_windows[RS_STORAGE_WINDOWS];
-layout(std430, set = 0, binding = RS_BINDING_TRIANGLES) readonly buffer VertexBlock { PrimitiveVertices vertices[]; }
-vertex_windows[RS_STORAGE_WINDOWS];
+layout(std430, set = 0, binding = RS_BINDING_TRIANGLES) readonly buffer TriangleBlock { Triangle triangles[]; }
+triangle_windows[RS_STORAGE_WINDOWS];
 layout(std430, set = 0, binding = RS_BINDING_SHADING) readonly buffer ShadingBlock { TriangleShading shading[]; }
 shading_windows[RS_STORAGE_WINDOWS];
 layout(std430, set = 0, binding = RS_BINDING_TEXCOORDS) readonly buffer TexcoordBlock { TriangleTexcoords texcoords[]; }
 texcoord_windows[RS_STORAGE_WINDOWS];
-// 4 bytes a primitive: one descriptor holds more of them than the windows of the others do
-// (host/render/storage_windows.cpp checks it).
-layout(std430, set = 0, binding = RS_BINDING_PRIMITIVE_ATTRIBUTES) readonly buffer AttributeBlock { uint primitive_attribute_words[]; };
 
 // The window of element i is not uniform (neighbouring rays visit different nodes), so it selects among
 // constant indices rather than indexing the descriptor array, which would need
@@ -46,14 +42,10 @@ layout(std430, set = 0, binding = RS_BINDING_PRIMITIVE_ATTRIBUTES) readonly buff
     return windows[3].member[j];
 
 BvhNode load_node(uint i) { RS_WINDOWED_LOAD(node_windows, nodes, i, rs_node_window_shift) }
-PrimitiveVertices load_vertices(uint i) { RS_WINDOWED_LOAD(vertex_windows, vertices, i, rs_primitive_window_shift) }
+Triangle load_triangle(uint i) { RS_WINDOWED_LOAD(triangle_windows, triangles, i, rs_primitive_window_shift) }
 TriangleShading load_shading(uint i) { RS_WINDOWED_LOAD(shading_windows, shading, i, rs_primitive_window_shift) }
 TriangleTexcoords load_texcoords(uint i) { RS_WINDOWED_LOAD(texcoord_windows, texcoords, i, rs_primitive_window_shift) }
 
 #undef RS_WINDOWED_LOAD
-
-// The whole primitive, for the stages that need its material or flags; the traversal of a scene without hit
-// filters or analytic shapes reads load_vertices alone.
-Triangle load_triangle(uint i) { return stored_primitive(load_vertices(i), primitive_attribute_words[i]); }
 
 #endif

@@ -34,7 +34,7 @@ void main()
         Hit hit;
         if (trace_closest(ray.origin, ray.direction, ray.t_min, ray.t_max, hit)) {
             result.t = hit.t;
-            result.primitive = hit.triangle;
+            result.primitive = load_triangle(hit.triangle).source;
         }
     }
     trace_hits[index] = result;

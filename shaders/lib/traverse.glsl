@@ -17,7 +17,7 @@ layout(constant_id = RS_SPEC_ANALYTIC) const bool rs_analytic = true;
 
 struct Hit {
     float t;
-    uint triangle; // leaf slot of the primitive (load_triangle): a triangle or an analytic primitive
+    uint triangle; // index into triangles[] (leaf order): a triangle or an analytic primitive
     vec3 bary;     // weights of v0, v1, v2; for analytic primitives what shared/intersect_shapes.h says
     uint instance; // index into instances[] whose BLAS holds the primitive: 0 the world BLAS (world space),
                    // else the primitive is in that instance's object space (lib/instances.glsl)
@@ -78,9 +78,7 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
         }
         if (n.count > 0u) {
             for (uint i = n.first; i < n.first + n.count; ++i) {
-                // Without analytic shapes or hit filters the loop needs the vertices alone, 36 of the
-                // primitive's 40 bytes (shared/primitive_storage.h); the compiler drops the unused load.
-                Triangle tri = rs_analytic || rs_hit_filter ? load_triangle(i) : stored_primitive(load_vertices(i), 0u);
+                Triangle tri = load_triangle(i);
                 float t;
                 vec3 bary;
                 bool intersected = rs_analytic ? intersect_primitive(wr, origin, direction, tri, t_min, hit.t, t, bary)

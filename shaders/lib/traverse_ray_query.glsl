@@ -1,7 +1,7 @@
 // The trace interface of lib/traverse.glsl (Hit, trace_closest, trace_any) on the driver's own acceleration
 // structure through VK_KHR_ray_query (GLSL_EXT_ray_query), for devices that offer it: the host builds a
-// bottom level over the primitives' vertices in leaf order and a top level with one instance of it
-// (host/gpu/acceleration_structure.h), so a hit's primitive index is a leaf slot exactly as
+// bottom level over triangles[] in leaf order and a top level with one instance of it
+// (host/gpu/acceleration_structure.h), so a hit's primitive index is an index into triangles[] exactly as
 // the software traversal reports it. Opaque triangles only: no analytic primitives and no hit filters
 // (alpha, back-face culling); the software BVH stays the default and handles every scene.
 // Include this file instead of lib/traverse.glsl, never both; the shader enables GL_EXT_ray_query.
@@ -18,7 +18,7 @@ layout(set = 0, binding = RS_BINDING_TRACE_TLAS) uniform accelerationStructureEX
 
 struct Hit {
     float t;
-    uint triangle; // leaf slot of the primitive (load_triangle)
+    uint triangle; // index into triangles[] (leaf order)
     vec3 bary;     // weights of v0, v1, v2
 };
 

@@ -21,7 +21,7 @@ namespace rs::gpu {
 // Descriptor set 0 bindings, shared by every integrator.
 RS_CONST(uint, RS_BINDING_FRAME, 0u);        // uniform FrameParams
 RS_CONST(uint, RS_BINDING_NODES, 1u);        // BvhNode[]
-RS_CONST(uint, RS_BINDING_TRIANGLES, 2u);    // PrimitiveVertices[] in BVH leaf order
+RS_CONST(uint, RS_BINDING_TRIANGLES, 2u);    // Triangle[] in BVH leaf order
 RS_CONST(uint, RS_BINDING_SHADING, 3u);      // TriangleShading[] in the same order
 RS_CONST(uint, RS_BINDING_MATERIALS, 4u);    // Material[]
 RS_CONST(uint, RS_BINDING_LIGHTS, 5u);       // Light[]
@@ -33,8 +33,7 @@ RS_CONST(uint, RS_BINDING_TEXTURES, 10u);    // TextureRecord[] (shared/texture_
 RS_CONST(uint, RS_BINDING_TEXELS, 11u);      // uint[]: RGBA8 texels of every texture
 RS_CONST(uint, RS_BINDING_TEXCOORDS, 12u);   // TriangleTexcoords[] in the leaf order of Triangle[]
 RS_CONST(uint, RS_BINDING_INSTANCES, 13u);   // Instance[]: the placements of the two-level BVH (docs/instancing.md)
-RS_CONST(uint, RS_BINDING_PRIMITIVE_ATTRIBUTES, 14u); // uint[]: each primitive's attribute word, same order
-RS_CONST(uint, RS_BINDING_COUNT, 15u);
+RS_CONST(uint, RS_BINDING_COUNT, 14u);
 
 // Compute workgroup size of every integrator: 8x8 = 64 invocations, a multiple of lavapipe's 8-wide and
 // NVIDIA's 32-wide subgroups.
@@ -74,20 +73,19 @@ struct BvhNode {
     uint count;
 };
 
-// A primitive as the shaders work with it: a triangle's three world-space vertices, or an analytic shape
-// (flags & RS_PRIMITIVE_KIND_MASK, intersected by its implicit equation, shared/intersect_shapes.h):
+// A primitive as the traversal loop reads it, 48 bytes: a triangle's three world-space vertices, or an
+// analytic shape (flags & RS_PRIMITIVE_KIND_MASK, intersected by its implicit equation, shared/intersect_shapes.h):
 //   RS_PRIMITIVE_SPHERE: v0 centre, v1.x radius.
 //   RS_PRIMITIVE_PLANE:  a rectangle centre + a v1 + b v2, |a|, |b| <= 1 (v1, v2: half-edge vectors).
 //   RS_PRIMITIVE_DISK:   an ellipse centre + a v1 + b v2, a^2 + b^2 <= 1 (v1, v2: half axes).
 // Flat shapes face normalize(cross(v1, v2)), like a triangle's counter-clockwise front.
-// It is not stored as such: the device holds its vertices and an attribute word (shared/primitive_storage.h),
-// 40 bytes a primitive where this record padded for std430 took 48.
 struct Triangle {
     vec3 v0;
-    uint material; // index into Material[] (at most RS_MATERIAL_INDEX_LIMIT materials)
+    uint material; // index into Material[]
     vec3 v1;
-    uint flags;    // RS_TRIANGLE_* and RS_PRIMITIVE_* bits
+    uint source;   // index of the triangle in the scene's flattened order, for tests and picking
     vec3 v2;
+    uint flags;    // RS_TRIANGLE_* bits
 };
 RS_CONST(uint, RS_TRIANGLE_HAS_NORMALS, 1u);
 RS_CONST(uint, RS_TRIANGLE_HIT_FILTERED, 2u); // its material has an alpha mode or culls back faces: the
@@ -223,6 +221,8 @@ struct RenderCounters {
 static_assert(sizeof(RenderCounters) == 48 && offsetof(RenderCounters, dropped) == 32);
 static_assert(sizeof(BvhNode) == 32 && offsetof(BvhNode, first) == 12 && offsetof(BvhNode, bounds_max) == 16 &&
               offsetof(BvhNode, count) == 28);
+static_assert(sizeof(Triangle) == 48 && offsetof(Triangle, material) == 12 && offsetof(Triangle, v1) == 16 &&
+              offsetof(Triangle, source) == 28 && offsetof(Triangle, v2) == 32 && offsetof(Triangle, flags) == 44);
 static_assert(sizeof(TriangleShading) == 48);
 static_assert(sizeof(Material) == 240 && offsetof(Material, emission) == 48 && offsetof(Material, flags) == 160 &&
               offsetof(Material, textures) == 176 && offsetof(Material, volume) == 192 &&

@@ -4,7 +4,7 @@
 // i >> shift, so the shader picks the window with a shift and a mask and every index into the descriptor
 // array is a compile-time constant: core Vulkan 1.2, without descriptor indexing (which Mesa 22.3 lacks)
 // or non-uniform indexing of descriptor arrays. The windowed arrays are the per-node and per-primitive
-// ones (BvhNode[], PrimitiveVertices[], TriangleShading[], TriangleTexcoords[]); lib/storage_windows.glsl reads
+// ones (BvhNode[], Triangle[], TriangleShading[], TriangleTexcoords[]); lib/storage_windows.glsl reads
 // them and host/gpu/storage_windows.h binds them. Valid C++ and GLSL like shared/layout.h.
 #ifndef RAYSTACK_SHADERS_SHARED_STORAGE_WINDOWS_H
 #define RAYSTACK_SHADERS_SHARED_STORAGE_WINDOWS_H
@@ -17,7 +17,7 @@ namespace rs::gpu {
 #endif
 
 // Descriptors per windowed binding (lib/storage_windows.glsl has one branch per window): with lavapipe's
-// 128 MiB, 4 windows hold 16M nodes (2^22 per window) and 8M primitives (2^21 48-byte shading records per window).
+// 128 MiB, 4 windows hold 16M nodes (2^22 per window) and 8M primitives (2^21 48-byte records per window).
 RS_CONST(uint, RS_STORAGE_WINDOWS, 4u);
 
 // Specialization constant IDs after the traversal's (shared/layout.h), so that one added there moves these

@@ -34,10 +34,9 @@ struct TraceRay {
     float t_max; // may be infinite
 };
 
-// The result for one ray, 8 bytes. A miss is t = +infinity and primitive = RS_TRACE_MISS. For a hit, the
-// kernel writes the primitive's leaf slot, which the host maps to its index in the input order
-// (TracedScene::sources) before anything else reads it, so results compare directly with another tracer
-// given the same triangles.
+// The result for one ray, 8 bytes. A miss is t = +infinity and primitive = RS_TRACE_MISS. For a hit,
+// primitive is the triangle's index in the input order (Triangle::source), not its leaf slot, so results
+// compare directly with another tracer given the same triangles.
 struct TraceHit {
     float t;
     uint primitive;
@@ -46,7 +45,7 @@ RS_CONST(uint, RS_TRACE_MISS, 0xffffffffu);
 
 // The inner-loop kernel (bench_loop.comp), run to compare lavapipe with the same loop compiled natively.
 RS_CONST(uint, RS_LOOP_BINDING_RAYS, 0u);      // TraceRay[], one per invocation
-RS_CONST(uint, RS_LOOP_BINDING_BOXES, 1u);     // BvhNode[] boxes, or PrimitiveVertices[] triangles
+RS_CONST(uint, RS_LOOP_BINDING_BOXES, 1u);     // BvhNode[] boxes, or Triangle[] triangles
 RS_CONST(uint, RS_LOOP_BINDING_RESULTS, 2u);   // uint[] per invocation: hits counted
 RS_CONST(uint, RS_LOOP_BOXES, 0u);             // DispatchParams.tile.z: slab tests against every box
 RS_CONST(uint, RS_LOOP_TRIANGLES, 1u);         //                        watertight tests against every triangle

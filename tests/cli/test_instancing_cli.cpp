@@ -1,7 +1,6 @@
 // `raystack render --stats` on a glTF file whose mesh several nodes place (docs/instancing.md): the
 // instancing line counts the placements and the one stored copy, and the device memory line lists every
 // buffer with sizes that follow from those counts and the record sizes of shared/layout.h.
-#include <algorithm>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -9,7 +8,6 @@
 #include <gtest/gtest.h>
 
 #include "shared/layout.h"
-#include "shared/primitive_storage.h"
 #include "shared/texture_layout.h"
 #include "support/gltf_geometry.h"
 #include "support/test_support.h"
@@ -69,9 +67,7 @@ TEST(InstancingCli, StatsReportInstancesAndDeviceMemoryConsistently)
         sum += std::stoull((*it)[2].str());
     }
     EXPECT_EQ(number(mem, 1), sum) << "the total is the sum of the buffers: " << list;
-    EXPECT_EQ(parts["triangles"], unique * sizeof(gpu::PrimitiveVertices)) << list;
-    // Buffers are at least 16 bytes (host/gpu/buffer.cpp); two 4-byte words round up to that.
-    EXPECT_EQ(parts["primitive attributes"], std::max<std::uint64_t>(unique * sizeof(std::uint32_t), 16)) << list;
+    EXPECT_EQ(parts["triangles"], unique * sizeof(gpu::Triangle)) << list;
     EXPECT_EQ(parts["shading"], unique * sizeof(gpu::TriangleShading)) << list;
     EXPECT_EQ(parts["texcoords"], unique * sizeof(gpu::TriangleTexcoords)) << list;
     EXPECT_EQ(parts["instances"], instances * sizeof(gpu::Instance)) << list;

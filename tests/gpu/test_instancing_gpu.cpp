@@ -12,7 +12,6 @@
 #include "packed/packed_scene.h"
 #include "reference/raycast_reference.h"
 #include "render/renderer.h"
-#include "shared/primitive_storage.h"
 #include "support/image_compare.h"
 #include "support/instanced_scene.h"
 
@@ -128,7 +127,7 @@ TEST_F(InstancingGpu, ThousandInstancesOfA100kTriangleMeshRenderInTheMemoryOfOne
     for (const Renderer::DeviceBuffer& b : renderer.device_buffers())
         device_bytes += b.bytes;
     const std::uint64_t copy_bytes = one.bvh.nodes.size() * sizeof(gpu::BvhNode) +
-                                     one.triangles.size() * gpu::primitive_device_bytes +
+                                     one.triangles.size() * sizeof(gpu::Triangle) +
                                      one.shading.size() * sizeof(gpu::TriangleShading) +
                                      one.texcoords.size() * sizeof(gpu::TriangleTexcoords);
     const std::uint64_t placements = columns * rows;

@@ -34,8 +34,7 @@
 namespace rs {
 namespace {
 
-// 2^10 primitives (the 48-byte shading records decide) and 2^10 nodes (32 bytes: 1536, rounded down to a
-// power of two) per window.
+// 2^10 triangles (48 bytes) and 2^10 nodes (32 bytes: 1536, rounded down to a power of two) per window.
 constexpr std::uint64_t kTraceWindowBytes = 1024 * 48;
 
 class StorageWindowsGpu : public ::testing::Test {
@@ -77,7 +76,7 @@ protected:
         for (std::size_t i = 0; i < rays.size(); ++i) {
             const gpu::TraceRay& r = rays[i];
             const std::optional<Hit> b = test::brute_force_closest(traced.triangles, Ray{r.origin, r.direction, r.t_min, r.t_max});
-            const std::uint32_t expected = b ? traced.sources[b->triangle] : gpu::RS_TRACE_MISS;
+            const std::uint32_t expected = b ? traced.triangles[b->triangle].source : gpu::RS_TRACE_MISS;
             if (gpu_hits[i].primitive != expected || (b && std::abs(gpu_hits[i].t - b->t) > 1e-5f * std::max(1.0f, b->t)))
                 ++mismatches;
         }
@@ -172,9 +171,8 @@ TEST_F(StorageWindowsGpu, SceneWithinOneWindowIsNotWindowed)
     const StorageWindows w = plan_storage_windows(context, 1000, 1000);
     EXPECT_FALSE(w.windowed);
     EXPECT_LE(std::uint64_t(sizeof(gpu::BvhNode)) << w.node_shift, context.info().max_storage_buffer_range);
-    // The primitive windows are sized by the largest per-primitive record (shading normals, 48 bytes).
-    EXPECT_LE(std::uint64_t(sizeof(gpu::TriangleShading)) << w.primitive_shift, context.info().max_storage_buffer_range);
-    EXPECT_GT(std::uint64_t(sizeof(gpu::TriangleShading)) << (w.primitive_shift + 1), context.info().max_storage_buffer_range);
+    EXPECT_LE(std::uint64_t(sizeof(gpu::Triangle)) << w.primitive_shift, context.info().max_storage_buffer_range);
+    EXPECT_GT(std::uint64_t(sizeof(gpu::Triangle)) << (w.primitive_shift + 1), context.info().max_storage_buffer_range);
 }
 
 // Windows multiply a kernel's storage-buffer descriptors (four per windowed array); a device whose

@@ -31,7 +31,7 @@ inline bench::Agreement agreement_with_cpu(const bench::TracedScene& traced, con
         std::vector<gpu::TraceHit> found;
         const gpu::TraceRay& r = rays[i];
         if (const auto h = trace_closest(traced.bvh, traced.triangles, Ray{r.origin, r.direction, r.t_min, r.t_max}))
-            found.push_back({h->t, traced.sources[h->triangle]});
+            found.push_back({h->t, traced.triangles[h->triangle].source});
         return found;
     };
     return bench::compare_hits(rays, gpu_hits, cpu_hits, positions, any_hit, blockers);

@@ -91,7 +91,7 @@ std::vector<gpu::Triangle> leaf_triangles(const Soup& soup, const Bvh& bvh)
     std::vector<gpu::Triangle> tris;
     tris.reserve(bvh.prim_order.size());
     for (std::uint32_t id : bvh.prim_order)
-        tris.push_back(gpu::Triangle{soup[3 * id], 0u, soup[3 * id + 1], 0u, soup[3 * id + 2]});
+        tris.push_back(gpu::Triangle{soup[3 * id], 0u, soup[3 * id + 1], id, soup[3 * id + 2], 0u});
     return tris;
 }
 
@@ -502,7 +502,7 @@ TEST(Bvh, NonFiniteTrianglesAreExcluded)
     for (int r = 0; r < 2000; ++r) {
         const std::optional<Hit> hit = trace_closest(bvh, tris, random_ray(rng));
         if (hit) {
-            EXPECT_FALSE(excluded[bvh.prim_order[hit->triangle]]);
+            EXPECT_FALSE(excluded[tris[hit->triangle].source]);
         }
     }
 }

@@ -97,7 +97,6 @@ TEST(InstancingPack, SceneWithoutRepeatedMeshesPacksExactlyAsFlattened)
     EXPECT_EQ(std::memcmp(a.bvh.nodes.data(), b.bvh.nodes.data(), a.bvh.nodes.size() * sizeof(gpu::BvhNode)), 0);
     EXPECT_EQ(std::memcmp(a.triangles.data(), b.triangles.data(), a.triangles.size() * sizeof(gpu::Triangle)), 0);
     EXPECT_EQ(a.bvh.prim_order, b.bvh.prim_order);
-    EXPECT_EQ(a.sources, b.sources);
     EXPECT_EQ(make_frame_params(*scene.camera, a, 8, 8, 0, false).options.w, 0u);
 }
 
