@@ -160,5 +160,35 @@ TEST(BenchCli, SmokeSuiteWritesOneRecordPerMeasurement)
     EXPECT_GE(agreements, 3 * 4);
 }
 
+// --traversal-cost reaches the suite's builds: a dearer node visit makes fewer, larger leaves (the SAH's leaf
+// versus split test, MacDonald and Booth 1990), and the external batch, which has no such build, refuses it.
+TEST(BenchCli, TraversalCostChangesTheSuitesTrees)
+{
+    const fs::path dir = test::scratch_dir();
+    auto bvh_of = [&](const char* cost) {
+        const fs::path json = dir / (std::string("cost-") + cost + ".json");
+        auto r = run_raystack({"bench", "--smoke", "--only", "trace", "--scene", "sphere", "--traversal-cost", cost, "--json",
+                               json.string()});
+        EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
+        const nlohmann::json doc = nlohmann::json::parse(read_file(json));
+        for (const nlohmann::json& rec : doc["records"])
+            if (rec["kind"] == "bvh")
+                return rec;
+        ADD_FAILURE() << "no bvh record with --traversal-cost " << cost;
+        return nlohmann::json{};
+    };
+    const nlohmann::json cheap = bvh_of("0.5"), dear = bvh_of("8");
+    ASSERT_FALSE(cheap.is_null() || dear.is_null());
+    EXPECT_LT(dear["nodes"].get<double>(), cheap["nodes"].get<double>());
+    EXPECT_GT(dear["mean_leaf_size"].get<double>(), cheap["mean_leaf_size"].get<double>());
+    EXPECT_LT(dear["device_bytes_per_triangle"].get<double>(), cheap["device_bytes_per_triangle"].get<double>());
+
+    auto batch = run_raystack({"bench", "--mesh", (dir / "m.msh").string(), "--rays", (dir / "r.ray").string(),
+                               "--traversal-cost", "2"});
+    EXPECT_EQ(batch.exit_code, 2) << batch.err;
+    EXPECT_NE(batch.err.find("--traversal-cost"), std::string::npos) << batch.err;
+    EXPECT_EQ(line_count(batch.err), 1) << batch.err;
+}
+
 } // namespace
 } // namespace rs
