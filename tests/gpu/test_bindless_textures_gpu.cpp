@@ -31,31 +31,19 @@
 #include "packed/packed_scene.h"
 #include "render/renderer.h"
 #include "scene/gltf_textures.h"
+#include "support/bindless_texture_test.h"
 #include "support/quad_render_check.h"
 #include "support/test_scenes.h"
 #include "support/texture_lookup.h"
+#include "support/texture_sampling.h"
 
 namespace rs {
 namespace {
 
 constexpr float tolerance = 3.5f / 255.0f; // texel units; see the header comment
 
-#define SKIP_WITHOUT_BINDLESS(context)                                                                               \
-    if (!(context).bindless_textures_enabled())                                                                      \
-    GTEST_SKIP() << (context).info().name << " (" << (context).info().driver_info                                    \
-                 << ") has no descriptor indexing for sampled images, so no bindless textures (Mesa 22.3's "         \
-                    "lavapipe); run on Mesa 25: tools/mesa_side_by_side.sh run <rs_gpu_tests> "                      \
-                    "--gtest_filter='BindlessTexturesGpu.*'"
-
-Image render(const VulkanContext& context, const Scene& scene, const std::string& integrator, std::uint32_t size,
-             TexturePath path)
-{
-    PackedScene packed = pack_scene(scene);
-    Renderer renderer(context, packed, integrator, make_frame_params(*scene.camera, packed, size, size, 1u, false), path);
-    EXPECT_EQ(renderer.texture_path(), path);
-    renderer.add_samples(1);
-    return renderer.mean();
-}
+// Skips without descriptor indexing for sampled images; checks the validation layers after each test.
+class BindlessTexturesGpu : public test::BindlessTextureTest {};
 
 // Texel value rgb from a textured pixel and the same pixel untextured (white): the radiance is linear in it.
 glm::vec3 texel_of(glm::vec3 textured, glm::vec3 white) { return textured / glm::max(white, glm::vec3(1e-9f)); }
@@ -81,24 +69,9 @@ Texture noise_texture(std::uint32_t width, std::uint32_t height, std::uint32_t s
     return t;
 }
 
-Material matte()
-{
-    Material m;
-    m.metallic = 0.0f;
-    m.specular = 0.0f;
-    m.roughness = 1.0f;
-    return m;
-}
-
 // --- Level 0: wrap modes, filters, texture coordinate sets (the quad of TexturesGpu) ---
 
-struct Sampling {
-    Texture::Wrap wrap_s = Texture::Wrap::repeat;
-    Texture::Wrap wrap_t = Texture::Wrap::repeat;
-    bool nearest = false;
-    std::uint32_t texcoord = 0;
-    glm::mat3 transform = texture_transform(glm::vec2(0.25f, -0.1f), 0.3f, glm::vec2(1.0f, 1.5f));
-};
+using Sampling = test::TextureSampling;
 
 // A quad (-1, -1, 0) to (1, 1, 0) with u = x + 1, v = 1 - y in the sampling's TEXCOORD set, seen from
 // (0, 0, 3) with half the image height covering 1.2 m at the quad, lit head-on. Textured, it carries a 4 x 4
@@ -108,7 +81,7 @@ Scene quad_scene(bool textured, const Sampling& s, const Texture& texture)
     Scene scene;
     scene.meshes.push_back(test::textured_quad_mesh(s.texcoord));
     scene.instances.push_back({0, glm::mat4(1.0f)});
-    Material m = matte();
+    Material m = test::matte_material();
     if (textured) {
         Texture t = texture;
         t.wrap_s = s.wrap_s;
@@ -126,54 +99,42 @@ Scene quad_scene(bool textured, const Sampling& s, const Texture& texture)
 
 // Renders the quad on both paths; every third pixel of the bindless image must show the CPU lookup, and the
 // buffer path's value, within `tolerance`; `wrong` is a sampling that must be told apart in many pixels.
-void expect_level_zero_lookups(const Sampling& sampling, const Sampling& wrong, const Texture& texture)
+void expect_level_zero_lookups(const VulkanContext& context, const Sampling& sampling, const Sampling& wrong,
+                               const Texture& texture)
 {
-    VulkanContext context{ContextOptions{true, std::nullopt}};
-    SKIP_WITHOUT_BINDLESS(context);
     const std::uint32_t size = 64;
     const Scene textured = quad_scene(true, sampling, texture);
-    const Image bindless = render(context, textured, "raycast", size, TexturePath::bindless);
-    const Image buffers = render(context, textured, "raycast", size, TexturePath::buffers);
-    const Image white = render(context, quad_scene(false, sampling, texture), "raycast", size, TexturePath::buffers);
+    const auto [bindless, buffers, white] = test::render_texture_paths(
+        context, [&](bool with) { return quad_scene(with, sampling, texture); }, size);
     Texture t = textured.textures[0], t_wrong = texture;
     t_wrong.wrap_s = wrong.wrap_s;
     t_wrong.wrap_t = wrong.wrap_t;
     t_wrong.nearest = wrong.nearest;
     std::size_t checked = 0, failed = 0, wrong_would_fail = 0;
     float worst = 0.0f, worst_paths = 0.0f;
-    for (std::uint32_t y = 2; y < size; y += 3)
-        for (std::uint32_t x = 1; x < size; x += 3) {
-            glm::vec2 ndc(2.0f * (float(x) + 0.5f) / float(size) - 1.0f, 1.0f - 2.0f * (float(y) + 0.5f) / float(size));
-            glm::vec2 p = 1.2f * ndc;
-            if (std::abs(p.x) > 0.97f || std::abs(p.y) > 0.97f)
-                continue;
-            glm::vec2 st = glm::vec2(sampling.transform * glm::vec3(p.x + 1.0f, 1.0f - p.y, 1.0f));
-            if (t.nearest) {
-                // Within float rounding of a texel edge either neighbour is right.
-                glm::vec2 texel = st * float(t.width);
-                if (std::abs(texel.x - std::round(texel.x)) < 2e-2f || std::abs(texel.y - std::round(texel.y)) < 2e-2f)
-                    continue;
-            }
-            const glm::vec3 expected = test::texture_lookup(t, st);
-            const glm::vec3 got = texel_of(bindless.at(x, y), white.at(x, y));
-            const glm::vec3 reference = texel_of(buffers.at(x, y), white.at(x, y));
-            ++checked;
-            worst = std::max(worst, max_difference(got, expected));
-            worst_paths = std::max(worst_paths, max_difference(got, reference));
-            bool bad = !(max_difference(got, expected) <= tolerance) || !(max_difference(got, reference) <= tolerance);
-            failed += bad;
-            EXPECT_FALSE(bad) << "pixel " << x << "," << y << ": bindless " << got.r << " " << got.g << " " << got.b
-                              << ", CPU " << expected.r << " " << expected.g << " " << expected.b << ", buffers "
-                              << reference.r << " " << reference.g << " " << reference.b;
-            wrong_would_fail += max_difference(test::texture_lookup(t_wrong, st), expected) > 2.0f * tolerance;
-        }
+    test::for_each_quad_texture_sample(size, sampling.transform, [&](std::uint32_t x, std::uint32_t y, glm::vec2 st) {
+        // Within float rounding of a texel edge either neighbour is right.
+        if (t.nearest && test::near_texel_edge(t, st, 2e-2f))
+            return;
+        const glm::vec3 expected = test::texture_lookup(t, st);
+        const glm::vec3 got = texel_of(bindless.at(x, y), white.at(x, y));
+        const glm::vec3 reference = texel_of(buffers.at(x, y), white.at(x, y));
+        ++checked;
+        worst = std::max(worst, max_difference(got, expected));
+        worst_paths = std::max(worst_paths, max_difference(got, reference));
+        bool bad = !(max_difference(got, expected) <= tolerance) || !(max_difference(got, reference) <= tolerance);
+        failed += bad;
+        EXPECT_FALSE(bad) << "pixel " << x << "," << y << ": bindless " << got.r << " " << got.g << " " << got.b
+                          << ", CPU " << expected.r << " " << expected.g << " " << expected.b << ", buffers "
+                          << reference.r << " " << reference.g << " " << reference.b;
+        wrong_would_fail += max_difference(test::texture_lookup(t_wrong, st), expected) > 2.0f * tolerance;
+    });
     EXPECT_GT(checked, 250u);
     EXPECT_EQ(failed, 0u);
     EXPECT_GT(wrong_would_fail, checked / 5) << "the wrong sampler would hardly differ: the test would prove little";
     std::printf("[ bindless ] level 0: %zu pixels, largest difference %.4f from the CPU lookup, %.4f from the buffer "
                 "path (tolerance %.4f); the wrong sampler differs in %zu\n",
                 checked, worst, worst_paths, tolerance, wrong_would_fail);
-    EXPECT_EQ(context.validation_messages(), 0u);
 }
 
 Texture quad_texture()
@@ -185,45 +146,35 @@ Texture quad_texture()
     return t;
 }
 
-TEST(BindlessTexturesGpu, RepeatBilinearUnderTextureTransformMatchesCpuAndBuffers)
+TEST_F(BindlessTexturesGpu, RepeatBilinearUnderTextureTransformMatchesCpuAndBuffers)
 {
     Sampling wrong;
     wrong.nearest = true;
-    expect_level_zero_lookups({}, wrong, quad_texture());
+    expect_level_zero_lookups(context, {}, wrong, quad_texture());
 }
 
 // s in [-0.6, 1.4], t in [-0.5, 2.5]: every wrap mode decides texels.
-TEST(BindlessTexturesGpu, ClampAndMirrorWrapNearestTexcoordOne)
+TEST_F(BindlessTexturesGpu, ClampAndMirrorWrapNearestTexcoordOne)
 {
-    Sampling sampling;
-    sampling.wrap_s = Texture::Wrap::clamp;
-    sampling.wrap_t = Texture::Wrap::mirror;
-    sampling.nearest = true;
-    sampling.texcoord = 1;
-    sampling.transform = texture_transform(glm::vec2(-0.6f, -0.5f), 0.0f, glm::vec2(1.0f, 1.5f));
-    Sampling wrong = sampling;
-    wrong.wrap_s = Texture::Wrap::repeat;
-    wrong.wrap_t = Texture::Wrap::repeat;
-    expect_level_zero_lookups(sampling, wrong, quad_texture());
+    const Sampling sampling = test::clamp_mirror_nearest_texcoord_one();
+    const Sampling wrong = test::with_wrap_modes(sampling, Texture::Wrap::repeat, Texture::Wrap::repeat);
+    expect_level_zero_lookups(context, sampling, wrong, quad_texture());
 }
 
-TEST(BindlessTexturesGpu, MirrorAndClampWrapBilinear)
+TEST_F(BindlessTexturesGpu, MirrorAndClampWrapBilinear)
 {
-    Sampling sampling;
-    sampling.wrap_s = Texture::Wrap::mirror;
-    sampling.wrap_t = Texture::Wrap::clamp;
-    sampling.transform = texture_transform(glm::vec2(-0.6f, -0.5f), 0.0f, glm::vec2(1.0f, 1.5f));
-    Sampling wrong = sampling;
-    wrong.wrap_s = Texture::Wrap::clamp;
-    wrong.wrap_t = Texture::Wrap::mirror;
-    expect_level_zero_lookups(sampling, wrong, quad_texture());
+    Sampling past_every_edge;
+    past_every_edge.transform = test::transform_past_every_edge();
+    const Sampling sampling = test::with_wrap_modes(past_every_edge, Texture::Wrap::mirror, Texture::Wrap::clamp);
+    const Sampling wrong = test::with_wrap_modes(past_every_edge, Texture::Wrap::clamp, Texture::Wrap::mirror);
+    expect_level_zero_lookups(context, sampling, wrong, quad_texture());
 }
 
 // baseColor texels are sRGB in the file and linear once loaded (gltf_textures.h decodes them with the exact
 // IEC 61966-2-1 curve, checked by GltfTextures.*): the bindless images must hand them to the shader as
 // stored (UNORM). Here the texels are an sRGB ramp decoded as the loader does; an _SRGB image would decode
 // them a second time, which the check below would see.
-TEST(BindlessTexturesGpu, DecodedSrgbBaseColourIsNotDecodedAgain)
+TEST_F(BindlessTexturesGpu, DecodedSrgbBaseColourIsNotDecodedAgain)
 {
     Texture t;
     t.width = t.height = 4;
@@ -233,39 +184,31 @@ TEST(BindlessTexturesGpu, DecodedSrgbBaseColourIsNotDecodedAgain)
             t.rgba.push_back(std::uint8_t(std::lround(255.0f * (c == 3 ? 1.0f : srgb_to_linear(encoded)))));
         }
     // The wrong answer: sampling the once-decoded texels decoded again.
-    VulkanContext context{ContextOptions{true, std::nullopt}};
-    SKIP_WITHOUT_BINDLESS(context);
     Sampling sampling;
     sampling.nearest = true;
     sampling.transform = glm::mat3(1.0f);
     const std::uint32_t size = 64;
     const Scene textured = quad_scene(true, sampling, t);
-    const Image bindless = render(context, textured, "raycast", size, TexturePath::bindless);
-    const Image white = render(context, quad_scene(false, sampling, t), "raycast", size, TexturePath::buffers);
+    const Image bindless = test::render_on_texture_path(context, textured, "raycast", size, TexturePath::bindless);
+    const Image white =
+        test::render_on_texture_path(context, quad_scene(false, sampling, t), "raycast", size, TexturePath::buffers);
     std::size_t checked = 0, failed = 0, double_decode_would_fail = 0;
-    for (std::uint32_t y = 2; y < size; y += 3)
-        for (std::uint32_t x = 1; x < size; x += 3) {
-            glm::vec2 p = 1.2f * glm::vec2(2.0f * (x + 0.5f) / size - 1.0f, 1.0f - 2.0f * (y + 0.5f) / size);
-            if (std::abs(p.x) > 0.97f || std::abs(p.y) > 0.97f)
-                continue;
-            glm::vec2 st(p.x + 1.0f, 1.0f - p.y);
-            glm::vec2 texel = st * 4.0f;
-            if (std::abs(texel.x - std::round(texel.x)) < 2e-2f || std::abs(texel.y - std::round(texel.y)) < 2e-2f)
-                continue;
-            const glm::vec3 expected = test::texture_lookup(textured.textures[0], st);
-            const glm::vec3 got = texel_of(bindless.at(x, y), white.at(x, y));
-            ++checked;
-            bool bad = !(max_difference(got, expected) <= tolerance);
-            failed += bad;
-            EXPECT_FALSE(bad) << "pixel " << x << "," << y << ": " << got.r << " " << got.g << " " << got.b << ", expected "
-                              << expected.r << " " << expected.g << " " << expected.b;
-            glm::vec3 twice(srgb_to_linear(expected.r), srgb_to_linear(expected.g), srgb_to_linear(expected.b));
-            double_decode_would_fail += max_difference(twice, expected) > 2.0f * tolerance;
-        }
+    test::for_each_quad_texture_sample(size, sampling.transform, [&](std::uint32_t x, std::uint32_t y, glm::vec2 st) {
+        if (test::near_texel_edge(textured.textures[0], st, 2e-2f))
+            return;
+        const glm::vec3 expected = test::texture_lookup(textured.textures[0], st);
+        const glm::vec3 got = texel_of(bindless.at(x, y), white.at(x, y));
+        ++checked;
+        bool bad = !(max_difference(got, expected) <= tolerance);
+        failed += bad;
+        EXPECT_FALSE(bad) << "pixel " << x << "," << y << ": " << got.r << " " << got.g << " " << got.b << ", expected "
+                          << expected.r << " " << expected.g << " " << expected.b;
+        glm::vec3 twice(srgb_to_linear(expected.r), srgb_to_linear(expected.g), srgb_to_linear(expected.b));
+        double_decode_would_fail += max_difference(twice, expected) > 2.0f * tolerance;
+    });
     EXPECT_GT(checked, 250u);
     EXPECT_EQ(failed, 0u);
     EXPECT_GT(double_decode_would_fail, checked / 2);
-    EXPECT_EQ(context.validation_messages(), 0u);
 }
 
 // --- Mip levels from ray cones ---
@@ -305,14 +248,12 @@ std::vector<Texture> mip_levels(const Texture& t)
 // differ), seen from (0, 0, 3) looking along -z: the ray cones run from magnification (level 0) to the last
 // level. Noise averages to grey in the upper levels, so "one level off would fail" is asked of the pixels
 // below level 3, where neighbouring levels differ most.
-TEST(BindlessTexturesGpu, ConeLevelsOnAGrazingFloorMatchCpuTrilinearAndBuffers)
+TEST_F(BindlessTexturesGpu, ConeLevelsOnAGrazingFloorMatchCpuTrilinearAndBuffers)
 {
-    VulkanContext context{ContextOptions{true, std::nullopt}};
-    SKIP_WITHOUT_BINDLESS(context);
     const Texture texture = noise_texture(64, 64, 7);
     auto floor_scene = [&](bool textured) {
         Scene scene;
-        Material m = matte();
+        Material m = test::matte_material();
         if (textured) {
             scene.textures.push_back(texture);
             m.base_color_texture.texture = 0;
@@ -333,9 +274,7 @@ TEST(BindlessTexturesGpu, ConeLevelsOnAGrazingFloorMatchCpuTrilinearAndBuffers)
         return scene;
     };
     const std::uint32_t size = 48;
-    const Image bindless = render(context, floor_scene(true), "raycast", size, TexturePath::bindless);
-    const Image buffers = render(context, floor_scene(true), "raycast", size, TexturePath::buffers);
-    const Image white = render(context, floor_scene(false), "raycast", size, TexturePath::buffers);
+    const auto [bindless, buffers, white] = test::render_texture_paths(context, floor_scene, size);
     const std::vector<Texture> levels = mip_levels(texture);
     const float tan_half = 1.2f / 3.0f;
     const float spread = std::atan(2.0f * tan_half / float(size));
@@ -379,7 +318,6 @@ TEST(BindlessTexturesGpu, ConeLevelsOnAGrazingFloorMatchCpuTrilinearAndBuffers)
                 "lookup, %.4f from the buffer path (tolerance %.4f); one level off differs in %zu of the %zu below "
                 "level 3\n",
                 checked, minified, worst, worst_paths, tolerance, next_level_would_fail, low_levels);
-    EXPECT_EQ(context.validation_messages(), 0u);
 }
 
 // --- Normal map and alpha MASK ---
@@ -387,13 +325,11 @@ TEST(BindlessTexturesGpu, ConeLevelsOnAGrazingFloorMatchCpuTrilinearAndBuffers)
 // A quad whose normal texture holds one tilted normal in every texel (so any filter weights give it
 // exactly), with given tangents, under an oblique light: the bindless render must equal the buffer path's
 // (NormalMapsGpu.* checks that one against the CPU reference of the analytic mapped normal).
-TEST(BindlessTexturesGpu, NormalMapShadesAsOnTheBufferPath)
+TEST_F(BindlessTexturesGpu, NormalMapShadesAsOnTheBufferPath)
 {
-    VulkanContext context{ContextOptions{true, std::nullopt}};
-    SKIP_WITHOUT_BINDLESS(context);
     auto scene_with = [](bool mapped) {
         Scene scene;
-        Material m = matte();
+        Material m = test::matte_material();
         m.base_color = glm::vec3(0.8f, 0.7f, 0.6f);
         if (mapped) {
             Texture t;
@@ -413,9 +349,7 @@ TEST(BindlessTexturesGpu, NormalMapShadesAsOnTheBufferPath)
         return scene;
     };
     const std::uint32_t size = 48;
-    const Image bindless = render(context, scene_with(true), "raycast", size, TexturePath::bindless);
-    const Image buffers = render(context, scene_with(true), "raycast", size, TexturePath::buffers);
-    const Image flat = render(context, scene_with(false), "raycast", size, TexturePath::buffers);
+    const auto [bindless, buffers, flat] = test::render_texture_paths(context, scene_with, size);
     std::size_t checked = 0, failed = 0;
     double contrast = 0.0;
     for (std::uint32_t y = 4; y < size - 4; ++y)
@@ -429,22 +363,19 @@ TEST(BindlessTexturesGpu, NormalMapShadesAsOnTheBufferPath)
         }
     EXPECT_EQ(failed, 0u);
     EXPECT_GT(contrast, 0.05) << "the normal map hardly changes the image: the test would prove little";
-    EXPECT_EQ(context.validation_messages(), 0u);
 }
 
 // alphaMode MASK in traversal (lib/hit_filter.glsl): a quad with a NEAREST 4 x 4 checker of alpha 0 and 1
 // floats in front of a wall under an oblique light. Camera rays see the wall through its holes and shadow
 // rays carry the checker's shadow onto the wall; both paths must decide every intersection alike (pixels
 // whose ray meets the checker within float rounding of a texel edge may differ: at most 2%).
-TEST(BindlessTexturesGpu, AlphaMaskCoverageAndShadowsAsOnTheBufferPath)
+TEST_F(BindlessTexturesGpu, AlphaMaskCoverageAndShadowsAsOnTheBufferPath)
 {
-    VulkanContext context{ContextOptions{true, std::nullopt}};
-    SKIP_WITHOUT_BINDLESS(context);
     auto scene_with = [](bool masked) {
         Scene scene;
-        Material wall = matte();
+        Material wall = test::matte_material();
         scene.materials.push_back(wall);
-        Material mask = matte();
+        Material mask = test::matte_material();
         mask.base_color = glm::vec3(0.9f, 0.3f, 0.2f);
         if (masked) {
             Texture t;
@@ -467,9 +398,7 @@ TEST(BindlessTexturesGpu, AlphaMaskCoverageAndShadowsAsOnTheBufferPath)
         return scene;
     };
     const std::uint32_t size = 64;
-    const Image bindless = render(context, scene_with(true), "raycast", size, TexturePath::bindless);
-    const Image buffers = render(context, scene_with(true), "raycast", size, TexturePath::buffers);
-    const Image opaque = render(context, scene_with(false), "raycast", size, TexturePath::buffers);
+    const auto [bindless, buffers, opaque] = test::render_texture_paths(context, scene_with, size);
     std::size_t differ = 0, masked_matters = 0;
     for (std::uint32_t y = 0; y < size; ++y)
         for (std::uint32_t x = 0; x < size; ++x) {
@@ -480,17 +409,14 @@ TEST(BindlessTexturesGpu, AlphaMaskCoverageAndShadowsAsOnTheBufferPath)
     EXPECT_GT(masked_matters, size * size / 10) << "the mask hardly changes the image: the test would prove little";
     std::printf("[ bindless ] alpha mask: %zu of %u pixels differ from the buffer path; the mask changes %zu\n", differ,
                 size * size, masked_matters);
-    EXPECT_EQ(context.validation_messages(), 0u);
 }
 
 // A textured scene through whitted and path too (their *_bindless builds): the same pixels as the buffer
 // path up to the filter precision, scaled by the radiance. Same seed, same samples: only the texel values
 // differ, by at most `tolerance` each (texel values of the quad texture are at least 13/255, so relative to
 // the radiance they scale, well under 2 % on average).
-void expect_integrator_agrees(const char* integrator)
+void expect_integrator_agrees(const VulkanContext& context, const char* integrator)
 {
-    VulkanContext context{ContextOptions{true, std::nullopt}};
-    SKIP_WITHOUT_BINDLESS(context);
     const Scene scene = quad_scene(true, Sampling{}, quad_texture());
     PackedScene packed = pack_scene(scene);
     gpu::FrameParams frame = make_frame_params(*scene.camera, packed, 32, 32, 3u, false);
@@ -511,12 +437,11 @@ void expect_integrator_agrees(const char* integrator)
     EXPECT_GT(sum, 1.0);
     EXPECT_LT(sum_difference / sum, 0.02);
     std::printf("[ bindless ] %s: mean relative difference from the buffer path %.5f\n", integrator, sum_difference / sum);
-    EXPECT_EQ(context.validation_messages(), 0u);
 }
 
-TEST(BindlessTexturesGpu, WhittedAgreesWithTheBufferPath) { expect_integrator_agrees("whitted"); }
+TEST_F(BindlessTexturesGpu, WhittedAgreesWithTheBufferPath) { expect_integrator_agrees(context, "whitted"); }
 
-TEST(BindlessTexturesGpu, PathAgreesWithTheBufferPath) { expect_integrator_agrees("path"); }
+TEST_F(BindlessTexturesGpu, PathAgreesWithTheBufferPath) { expect_integrator_agrees(context, "path"); }
 
 } // namespace
 } // namespace rs

@@ -42,21 +42,12 @@ glm::vec3 checker_mean()
     return glm::vec3(sum / double(checker_size * checker_size) / 255.0);
 }
 
-Material matte()
-{
-    Material m;
-    m.metallic = 0.0f;
-    m.specular = 0.0f;
-    m.roughness = 1.0f;
-    return m;
-}
-
 // One quad with texture coordinates uv(p) at its corners, lit by a directional light along `light`.
 Scene textured_quad(bool textured, glm::vec3 corner, glm::vec3 u, glm::vec3 v, glm::vec2 (*uv)(glm::vec3), glm::vec3 light,
                     Camera camera)
 {
     Scene scene;
-    Material m = matte();
+    Material m = test::matte_material();
     if (textured) {
         scene.textures.push_back(checker());
         m.base_color_texture.texture = 0;

@@ -17,23 +17,18 @@
 #include "reference/raycast_reference.h"
 #include "reference/whitted_reference.h"
 #include "render/renderer.h"
-#include "scene/gltf_textures.h"
 #include "support/quad_render_check.h"
 #include "support/texture_lookup.h"
+#include "support/texture_sampling.h"
 
 namespace rs {
 namespace {
 
 constexpr std::uint32_t tex_size = 4;
 
-// The sampler and texture coordinate set of a test's texture.
-struct Sampling {
-    Texture::Wrap wrap_s = Texture::Wrap::repeat;
-    Texture::Wrap wrap_t = Texture::Wrap::repeat;
-    bool nearest = false;
-    std::uint32_t texcoord = 0;
+// The sampler and texture coordinate set of a test's texture, and which slot it fills.
+struct Sampling : test::TextureSampling {
     bool emissive = false; // the texture is the emissive one (the base colour stays white)
-    glm::mat3 transform = texture_transform(glm::vec2(0.25f, -0.1f), 0.3f, glm::vec2(1.0f, 1.5f));
 };
 
 // A quad (-1, -1, 0) to (1, 1, 0) with u = x + 1, v = 1 - y (so uv spans [0, 2]: the texture repeats twice)
@@ -81,36 +76,25 @@ void expect_lookups(const Sampling& sampling)
     Image white_image = render_raycast_reference(packed_white, make_frame_params(*white.camera, packed_white, size, size, 1u, false), 1);
 
     const Texture& t = textured.textures[0];
-    const glm::mat3 transform = sampling.transform;
     std::size_t checked = 0, failed = 0;
     double spread = 0.0;
-    for (std::uint32_t y = 2; y < size; y += 3)
-        for (std::uint32_t x = 1; x < size; x += 3) {
-            // The pixel centre's ray meets z = 0 at 1.2 ndc (the camera's half height there, aspect 1).
-            glm::vec2 ndc(2.0f * (float(x) + 0.5f) / float(size) - 1.0f, 1.0f - 2.0f * (float(y) + 0.5f) / float(size));
-            glm::vec2 p = 1.2f * ndc;
-            if (std::abs(p.x) > 0.97f || std::abs(p.y) > 0.97f)
-                continue;
-            glm::vec3 st = transform * glm::vec3(p.x + 1.0f, 1.0f - p.y, 1.0f);
-            if (t.nearest) {
-                // Within float rounding of a texel edge the GPU may pick either neighbour.
-                glm::vec2 texel = glm::vec2(st) * float(tex_size);
-                if (std::abs(texel.x - std::round(texel.x)) < 1e-3f || std::abs(texel.y - std::round(texel.y)) < 1e-3f)
-                    continue;
-            }
-            // raycast's radiance is Le + (ka + kd n.l) E: linear in kd = base colour, plus the emission.
-            glm::vec3 factor_times_texel = glm::vec3(0.8f, 1.0f, 0.5f) * test::texture_lookup(t, glm::vec2(st));
-            glm::vec3 expected = sampling.emissive ? white_image.at(x, y) + factor_times_texel : white_image.at(x, y) * factor_times_texel;
-            glm::vec3 got = gpu_image.at(x, y);
-            ++checked;
-            bool bad = false;
-            for (int k = 0; k < 3; ++k)
-                bad = bad || !(std::abs(got[k] - expected[k]) <= 2e-3f * expected[k] + 2e-4f);
-            failed += bad;
-            EXPECT_FALSE(bad) << "pixel " << x << "," << y << ": GPU " << got.r << " " << got.g << " " << got.b << ", expected "
-                              << expected.r << " " << expected.g << " " << expected.b;
-            spread += std::abs(expected.r - expected.g);
-        }
+    test::for_each_quad_texture_sample(size, sampling.transform, [&](std::uint32_t x, std::uint32_t y, glm::vec2 st) {
+        // Within float rounding of a texel edge the GPU may pick either neighbour.
+        if (t.nearest && test::near_texel_edge(t, st, 1e-3f))
+            return;
+        // raycast's radiance is Le + (ka + kd n.l) E: linear in kd = base colour, plus the emission.
+        glm::vec3 factor_times_texel = glm::vec3(0.8f, 1.0f, 0.5f) * test::texture_lookup(t, st);
+        glm::vec3 expected = sampling.emissive ? white_image.at(x, y) + factor_times_texel : white_image.at(x, y) * factor_times_texel;
+        glm::vec3 got = gpu_image.at(x, y);
+        ++checked;
+        bool bad = false;
+        for (int k = 0; k < 3; ++k)
+            bad = bad || !(std::abs(got[k] - expected[k]) <= 2e-3f * expected[k] + 2e-4f);
+        failed += bad;
+        EXPECT_FALSE(bad) << "pixel " << x << "," << y << ": GPU " << got.r << " " << got.g << " " << got.b << ", expected "
+                          << expected.r << " " << expected.g << " " << expected.b;
+        spread += std::abs(expected.r - expected.g);
+    });
     EXPECT_GT(checked, 250u);
     EXPECT_EQ(failed, 0u);
     EXPECT_GT(spread / double(checked), 0.05) << "the expected colours hardly vary: the test would prove little";
@@ -141,13 +125,7 @@ TEST(TexturesGpu, RaycastBaseColourTextureMatchesCpuBilinearLookups) { expect_lo
 // every wrap mode decides texels.
 TEST(TexturesGpu, ClampAndMirrorWrapNearestFilterAndTexcoordOne)
 {
-    Sampling sampling;
-    sampling.wrap_s = Texture::Wrap::clamp;
-    sampling.wrap_t = Texture::Wrap::mirror;
-    sampling.nearest = true;
-    sampling.texcoord = 1;
-    sampling.transform = texture_transform(glm::vec2(-0.6f, -0.5f), 0.0f, glm::vec2(1.0f, 1.5f));
-    expect_lookups(sampling);
+    expect_lookups({test::clamp_mirror_nearest_texcoord_one()});
 }
 
 TEST(TexturesGpu, EmissiveTextureMultipliesTheEmission)
@@ -259,7 +237,7 @@ TEST(TexturesGpu, MirrorAndClampWrapBilinear)
     Sampling sampling;
     sampling.wrap_s = Texture::Wrap::mirror;
     sampling.wrap_t = Texture::Wrap::clamp;
-    sampling.transform = texture_transform(glm::vec2(-0.6f, -0.5f), 0.0f, glm::vec2(1.0f, 1.5f));
+    sampling.transform = test::transform_past_every_edge();
     expect_lookups(sampling);
 }
 

@@ -63,6 +63,28 @@ inline Image render_once(const VulkanContext& context, const PackedScene& packed
     return renderer.mean();
 }
 
+// Where the centre ray of pixel (x, y) of a size x size image meets the quad's plane z = 0: 1.2 times the
+// pixel centre's NDC (the camera's half height there, aspect 1).
+inline glm::vec2 quad_plane_point(std::uint32_t x, std::uint32_t y, std::uint32_t size)
+{
+    return 1.2f * glm::vec2(2.0f * (float(x) + 0.5f) / float(size) - 1.0f, 1.0f - 2.0f * (float(y) + 0.5f) / float(size));
+}
+
+// Every third pixel (x = 1, 4, ..., y = 2, 5, ...) of a size x size image whose centre ray meets the quad more
+// than 0.03 inside its edges, with the texture coordinates (s, t, 1) = transform (u, v, 1) of the point it
+// meets (u = x + 1, v = 1 - y there): visit(x, y, st).
+template <typename Visit>
+void for_each_quad_texture_sample(std::uint32_t size, const glm::mat3& transform, Visit visit)
+{
+    for (std::uint32_t y = 2; y < size; y += 3)
+        for (std::uint32_t x = 1; x < size; x += 3) {
+            const glm::vec2 p = quad_plane_point(x, y, size);
+            if (std::abs(p.x) > 0.97f || std::abs(p.y) > 0.97f)
+                continue;
+            visit(x, y, glm::vec2(transform * glm::vec3(p.x + 1.0f, 1.0f - p.y, 1.0f)));
+        }
+}
+
 struct QuadPixelCheck {
     std::size_t checked = 0;
     std::size_t failed = 0;
@@ -80,7 +102,7 @@ QuadPixelCheck check_quad_pixels(const Image& got_image, const Image& expected, 
     QuadPixelCheck c;
     for (std::uint32_t y = 1; y < size; y += 2)
         for (std::uint32_t x = 1; x < size; x += 2) {
-            glm::vec2 p = 1.2f * glm::vec2(2.0f * (float(x) + 0.5f) / float(size) - 1.0f, 1.0f - 2.0f * (float(y) + 0.5f) / float(size));
+            const glm::vec2 p = quad_plane_point(x, y, size);
             if (std::abs(p.x) > 0.95f || std::abs(p.y) > 0.95f)
                 continue;
             glm::vec3 got = got_image.at(x, y), want = expected.at(x, y);

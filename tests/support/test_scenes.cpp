@@ -80,6 +80,15 @@ Camera look_at(glm::vec3 eye, glm::vec3 target, glm::vec3 up, float yfov_degrees
     return c;
 }
 
+Material matte_material()
+{
+    Material m;
+    m.metallic = 0.0f;
+    m.specular = 0.0f;
+    m.roughness = 1.0f;
+    return m;
+}
+
 Scene showcase_scene()
 {
     Scene s;

@@ -47,4 +47,12 @@ inline glm::vec3 texture_lookup(const Texture& t, glm::vec2 st)
     return glm::vec3(top * (1 - fy) + bottom * fy);
 }
 
+// Whether st lies within `margin` texels of an edge between texels of t's level 0: there a NEAREST lookup on
+// the GPU may pick either neighbour within float rounding, so tests pass such points over.
+inline bool near_texel_edge(const Texture& t, glm::vec2 st, float margin)
+{
+    const glm::vec2 texel = st * glm::vec2(float(t.width), float(t.height));
+    return std::abs(texel.x - std::round(texel.x)) < margin || std::abs(texel.y - std::round(texel.y)) < margin;
+}
+
 } // namespace rs::test

@@ -1,6 +1,7 @@
 // The reflection, refraction and Fresnel functions the whitted shader runs (shaders/shared/optics.h)
 // against the seed lecture's equations (shared/seed/lecture-11-ray-tracing.md), evaluated here in double.
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -53,7 +54,8 @@ TEST(Optics, RefractionIsTheLecturesFormulaAndObeysSnellsLaw)
             const double eta1 = pair[0], eta2 = pair[1];
             const double nv = glm::dot(d(n), d(v));
             const double radicand = nv * nv + (eta2 / eta1) * (eta2 / eta1) - 1.0;
-            glm::vec3 t;
+            // NaN until refract_direction writes it: a refraction reported but not written fails every check.
+            glm::vec3 t(std::numeric_limits<float>::quiet_NaN());
             bool ok = gpu::refract_direction(v, n, float(eta1), float(eta2), t);
             if (std::abs(radicand) < 1e-5)
                 continue; // at the critical angle float and double may disagree
@@ -83,7 +85,7 @@ TEST(Optics, JustUnderTheCriticalAngleRefractsJustOverReflectsTotally)
     for (double delta : {1e-3, 1e-2}) {
         glm::vec3 under(float(std::sin(critical - delta)), 0.0f, float(std::cos(critical - delta)));
         glm::vec3 over(float(std::sin(critical + delta)), 0.0f, float(std::cos(critical + delta)));
-        glm::vec3 t;
+        glm::vec3 t(std::numeric_limits<float>::quiet_NaN()); // as above: unwritten fails
         ASSERT_TRUE(gpu::refract_direction(under, n, 1.5f, 1.0f, t)) << delta;
         // Just under the critical angle the refracted ray nearly grazes the surface: phi2 close to 90 degrees.
         const double sin_phi2 = 1.5 * std::sin(critical - delta);
