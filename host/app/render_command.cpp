@@ -10,6 +10,7 @@
 #include "app/scene_options.h"
 #include "gpu/vk_check.h"
 #include "image/image_io.h"
+#include "packed/device_bvh.h"
 #include "packed/packed_scene.h"
 #include "render/bindless_textures.h"
 #include "render/integrators.h"
@@ -74,13 +75,14 @@ void apply_scene_settings(RenderOptions& o, const Scene& scene)
 void print_stats(const PackedScene& packed)
 {
     const BvhStats& s = packed.bvh_stats;
+    const std::size_t wide_nodes = device_bvh(packed).nodes.size();
     std::fprintf(stderr,
                  "raystack: BVH over %zu triangles: built in %.3f s (%.2f Mtriangles/s), %zu nodes, %zu leaves, "
-                 "leaf size %zu..%zu (mean %.2f), depth %zu, SAH cost %.2f; %zu bytes on the device\n",
+                 "leaf size %zu..%zu (mean %.2f), depth %zu, SAH cost %.2f; %zu 4-wide nodes and %zu bytes on the device\n",
                  packed.triangles.size(), s.build_seconds,
                  s.build_seconds > 0 ? double(packed.triangles.size()) / s.build_seconds * 1e-6 : 0.0, s.node_count,
-                 s.leaf_count, s.min_leaf_size, s.max_leaf_size, s.mean_leaf_size, s.depth, s.sah_cost,
-                 packed.bvh.nodes.size() * sizeof(gpu::BvhNode) + packed.triangles.size() * sizeof(gpu::Triangle) +
+                 s.leaf_count, s.min_leaf_size, s.max_leaf_size, s.mean_leaf_size, s.depth, s.sah_cost, wide_nodes,
+                 wide_nodes * sizeof(gpu::WideBvhNode) + packed.triangles.size() * sizeof(gpu::Triangle) +
                      packed.shading.size() * sizeof(gpu::TriangleShading));
     const InstancingStats& i = packed.instancing;
     if (i.instances > 0)

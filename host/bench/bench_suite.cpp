@@ -333,7 +333,7 @@ void Suite::bench_scene(const BenchScene& scene)
     const double sah_full_sweep = time_builds ? bvh_stats(sweep_bvh, costs).sah_cost : 0.0;
     const double sah_vs_full_sweep = sah_full_sweep > 0.0 ? stats.sah_cost / sah_full_sweep : 1.0;
     summary.sah_vs_full_sweep = sah_vs_full_sweep;
-    const std::uint64_t trace_bytes = traced.bvh.nodes.size() * sizeof(gpu::BvhNode) + traced.triangles.size() * sizeof(gpu::Triangle);
+    const std::uint64_t trace_bytes = traced.wide_nodes.size() * sizeof(gpu::WideBvhNode) + traced.triangles.size() * sizeof(gpu::Triangle);
     const double bytes_per_triangle = triangles ? double(trace_bytes) / double(triangles) : 0.0;
     json base{{"scene", name}, {"triangles", triangles}};
     auto with = [&](json extra) {

@@ -75,16 +75,16 @@ Buffer windowed(const VulkanContext& context, std::span<const T> values, VkBuffe
 
 } // namespace
 
-GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, TraceBackend backend, std::uint64_t window_bytes)
+GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, TraceBackend backend, StorageWindowCaps window_caps)
     : context_(context),
       backend_(checked(context, scene, backend)),
       frame_(context, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
              Buffer::Memory::device),
-      windows_(plan_storage_windows(context, backend == TraceBackend::bvh ? scene.bvh.nodes.size() : 0,
-                                    scene.triangles.size(), window_bytes)),
+      windows_(plan_storage_windows(context, backend == TraceBackend::bvh ? scene.wide_nodes.size() : 0,
+                                    scene.triangles.size(), window_caps)),
       // The ray-query kernel reads no nodes: an empty buffer stands in for them.
-      nodes_(windowed(context, backend == TraceBackend::bvh ? std::span<const gpu::BvhNode>(scene.bvh.nodes)
-                                                            : std::span<const gpu::BvhNode>())),
+      nodes_(windowed(context, backend == TraceBackend::bvh ? std::span<const gpu::WideBvhNode>(scene.wide_nodes)
+                                                            : std::span<const gpu::WideBvhNode>())),
       triangles_(windowed(context, std::span<const gpu::Triangle>(scene.triangles), triangle_usage(backend))),
       unused_(context, 256, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, Buffer::Memory::device),
       timer_(context)
@@ -102,7 +102,7 @@ GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, Tra
         bindings[gpu::RS_BINDING_TRACE_TLAS] = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
         scene_bytes_ = scene.triangles.size() * sizeof(gpu::Triangle) + blas_->bytes() + tlas_->bytes();
     } else {
-        scene_bytes_ = scene.bvh.nodes.size() * sizeof(gpu::BvhNode) + scene.triangles.size() * sizeof(gpu::Triangle);
+        scene_bytes_ = scene.wide_nodes.size() * sizeof(gpu::WideBvhNode) + scene.triangles.size() * sizeof(gpu::Triangle);
     }
     pipeline_ = std::make_unique<ComputePipeline>(context, ray_query ? "trace_rays_rq" : "trace_rays", bindings,
                                                   std::uint32_t(sizeof(gpu::DispatchParams)),
@@ -112,7 +112,7 @@ GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, Tra
         if (b != gpu::RS_BINDING_FRAME)
             pipeline_->bind_buffer(b, unused_);
     pipeline_->bind_buffer(gpu::RS_BINDING_FRAME, frame_);
-    bind_storage_windows(*pipeline_, gpu::RS_BINDING_NODES, nodes_, sizeof(gpu::BvhNode), windows_.node_shift);
+    bind_storage_windows(*pipeline_, gpu::RS_BINDING_NODES, nodes_, sizeof(gpu::WideBvhNode), windows_.node_shift);
     bind_storage_windows(*pipeline_, gpu::RS_BINDING_TRIANGLES, triangles_, sizeof(gpu::Triangle), windows_.primitive_shift);
     if (ray_query)
         pipeline_->bind_acceleration_structure(gpu::RS_BINDING_TRACE_TLAS, tlas_->handle());

@@ -32,9 +32,9 @@ public:
     // maxStorageBufferRange, GpuError otherwise (also for ray_query on a context without ray queries, or a
     // scene with non-triangle primitives or filtered hits, which only the BVH backend traces). Nodes and
     // triangles are bound as storage windows (render/storage_windows.h), so they may exceed
-    // maxStorageBufferRange up to RS_STORAGE_WINDOWS windows; window_bytes > 0 caps a window (tests).
+    // maxStorageBufferRange up to RS_STORAGE_WINDOWS windows; window_caps cap the windows (tests).
     GpuTracer(const VulkanContext& context, const TracedScene& scene, TraceBackend backend = TraceBackend::bvh,
-              std::uint64_t window_bytes = 0);
+              StorageWindowCaps window_caps = {});
 
     // Replaces the ray batch (one upload; every trace() after it reuses it).
     void set_rays(std::span<const gpu::TraceRay> rays);

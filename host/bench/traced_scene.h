@@ -1,5 +1,6 @@
-// A benchmark scene prepared for tracing: its BVH (built with the options given) and the triangles in
-// leaf order as the GPU reads them, each carrying its input index in Triangle::source.
+// A benchmark scene prepared for tracing: its BVH (built with the options given), the same tree in the 4-wide
+// layout the GPU walks, and the triangles in leaf order as the GPU reads them, each carrying its input index
+// in Triangle::source.
 #pragma once
 
 #include <span>
@@ -11,7 +12,8 @@
 namespace rs::bench {
 
 struct TracedScene {
-    Bvh bvh;
+    Bvh bvh;                                  // binary: the host's traversal and statistics
+    std::vector<gpu::WideBvhNode> wide_nodes; // bvh collapsed (bvh/wide_bvh.h): the GPU's nodes
     std::vector<gpu::Triangle> triangles; // leaf order
 };
 

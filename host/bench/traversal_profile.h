@@ -1,6 +1,6 @@
-// The work a ray batch makes the traversal do, counted on the CPU with the loop of host/bvh/bvh_traversal.cpp
-// (box-test both children, descend into the nearer, push the farther): node visits and triangle tests per
-// ray, and how much of it a SIMD machine running `lanes` consecutive rays in lockstep wastes. A subgroup
+// The work a ray batch makes the GPU traversal do, counted on the CPU with the loop of lib/traverse.glsl over
+// the 4-wide nodes (box-test the four children, descend into the nearest, push the others): node visits and
+// triangle tests per ray, and how much of it a SIMD machine running `lanes` consecutive rays in lockstep wastes. A subgroup
 // runs until its slowest lane is done, so its efficiency is mean(steps) / mean(max steps in the group):
 // 8 lanes for lavapipe on AVX2, 32 for an NVIDIA warp.
 #pragma once
@@ -13,7 +13,7 @@
 namespace rs::bench {
 
 struct TraversalProfile {
-    double nodes_per_ray = 0.0;     // inner and leaf nodes visited
+    double nodes_per_ray = 0.0;     // wide nodes visited (each tests four boxes)
     double triangles_per_ray = 0.0; // ray-triangle tests
     double efficiency8 = 0.0;       // lockstep efficiency of 8 consecutive rays, over loop iterations
     double efficiency32 = 0.0;

@@ -47,16 +47,23 @@ std::uint64_t accumulation_bytes(const gpu::FrameParams& frame) { return std::ui
 } // namespace
 
 Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const std::string& integrator,
-                   const gpu::FrameParams& frame, TexturePath textures, std::uint64_t window_bytes)
+                   const gpu::FrameParams& frame, TexturePath textures, StorageWindowCaps window_caps)
+    : Renderer(context, scene, device_bvh(scene), integrator, frame, textures, window_caps)
+{
+}
+
+Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const DeviceBvh& device,
+                   const std::string& integrator, const gpu::FrameParams& frame, TexturePath textures,
+                   StorageWindowCaps window_caps)
     : context_(context), frame_(frame), texture_path_(resolve_texture_path(textures, context, scene.textures)),
       bindless_(texture_path_ == TexturePath::bindless ? std::make_unique<BindlessTextures>(context, scene.textures)
                                                         : nullptr),
       frame_buffer_(context, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                     Buffer::Memory::device),
-      windows_(plan_storage_windows(context, scene.bvh.nodes.size(),
+      windows_(plan_storage_windows(context, device.nodes.size(),
                                     std::max({scene.triangles.size(), scene.shading.size(), scene.texcoords.size()}),
-                                    window_bytes)),
-      nodes_(windowed_buffer(context, scene.bvh.nodes)),
+                                    window_caps)),
+      nodes_(windowed_buffer(context, device.nodes)),
       triangles_(windowed_buffer(context, scene.triangles)),
       shading_(windowed_buffer(context, scene.shading)),
       materials_(storage_buffer(context, scene.materials, "materials")),
@@ -66,7 +73,7 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
       texture_records_(storage_buffer(context, bindless_ ? bindless_->records() : scene.textures.records, "texture records")),
       texels_(storage_buffer(context, bindless_ ? no_texels : scene.textures.texels, "textures (RGBA8 texels, docs/textures.md)")),
       texcoords_(windowed_buffer(context, scene.texcoords)),
-      instances_(storage_buffer(context, scene.instances, "instances")),
+      instances_(storage_buffer(context, device.instances, "instances")),
       counters_(context, sizeof(gpu::RenderCounters),
                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                 Buffer::Memory::device),
@@ -87,7 +94,7 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
     if (bindless_)
         pipeline_->bind_sampled_images(bindless_->descriptors());
     pipeline_->bind_buffer(gpu::RS_BINDING_FRAME, frame_buffer_);
-    bind_storage_windows(*pipeline_, gpu::RS_BINDING_NODES, nodes_, sizeof(gpu::BvhNode), windows_.node_shift);
+    bind_storage_windows(*pipeline_, gpu::RS_BINDING_NODES, nodes_, sizeof(gpu::WideBvhNode), windows_.node_shift);
     bind_storage_windows(*pipeline_, gpu::RS_BINDING_TRIANGLES, triangles_, sizeof(gpu::Triangle), windows_.primitive_shift);
     bind_storage_windows(*pipeline_, gpu::RS_BINDING_SHADING, shading_, sizeof(gpu::TriangleShading), windows_.primitive_shift);
     pipeline_->bind_buffer(gpu::RS_BINDING_MATERIALS, materials_);

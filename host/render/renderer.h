@@ -14,6 +14,7 @@
 #include "gpu/compute_pipeline.h"
 #include "gpu/vulkan_context.h"
 #include "image/image.h"
+#include "packed/device_bvh.h"
 #include "packed/packed_scene.h"
 #include "render/storage_windows.h"
 #include "render/texture_path.h"
@@ -37,11 +38,11 @@ class BindlessTextures;
 class Renderer {
 public:
     // `textures` chooses how the shaders read textures (render/texture_path.h, docs/textures.md).
-    // window_bytes > 0 caps the storage windows of nodes and primitives below the device's
+    // window_caps cap the storage windows of nodes and primitives below the device's
     // maxStorageBufferRange (render/storage_windows.h), so that tests see a small scene span several.
     Renderer(const VulkanContext& context, const PackedScene& scene, const std::string& integrator,
              const gpu::FrameParams& frame, TexturePath textures = TexturePath::automatic,
-             std::uint64_t window_bytes = 0);
+             StorageWindowCaps window_caps = {});
     ~Renderer();
 
     // Clears the accumulation and takes new frame constants: camera, settings, and image size (a larger
@@ -81,6 +82,10 @@ public:
     static constexpr std::uint32_t tile_size = 256;
 
 private:
+    // The public constructor's work, given the scene's BVH in the GPU's layout (packed/device_bvh.h).
+    Renderer(const VulkanContext& context, const PackedScene& scene, const DeviceBvh& device, const std::string& integrator,
+             const gpu::FrameParams& frame, TexturePath textures, StorageWindowCaps window_caps);
+
     const VulkanContext& context_;
     gpu::FrameParams frame_;
     TexturePath texture_path_;

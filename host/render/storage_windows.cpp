@@ -85,16 +85,16 @@ std::vector<std::uint32_t> specialization_with(std::vector<std::uint32_t> traver
 }
 
 StorageWindows plan_storage_windows(const VulkanContext& context, std::uint64_t nodes, std::uint64_t primitives,
-                                    std::uint64_t window_bytes)
+                                    StorageWindowCaps caps)
 {
     const Limits limits = limits_of(context);
-    const std::uint64_t bytes = window_bytes > 0 ? std::min(window_bytes, limits.range) : limits.range;
+    auto capped = [&](std::uint64_t cap) { return cap > 0 ? std::min(cap, limits.range) : limits.range; };
     StorageWindows w;
-    w.node_shift = window_shift(bytes, sizeof(gpu::BvhNode), limits.alignment, "BVH nodes");
-    w.primitive_shift = window_shift(bytes, sizeof(gpu::Triangle), limits.alignment, "triangles");
+    w.node_shift = window_shift(capped(caps.node_bytes), sizeof(gpu::WideBvhNode), limits.alignment, "BVH nodes");
+    w.primitive_shift = window_shift(capped(caps.primitive_bytes), sizeof(gpu::Triangle), limits.alignment, "triangles");
     static_assert(sizeof(gpu::TriangleShading) == sizeof(gpu::Triangle) && sizeof(gpu::TriangleTexcoords) == sizeof(gpu::Triangle),
                   "the primitive arrays share one window size");
-    check_array(context, limits, nodes, sizeof(gpu::BvhNode), w.node_shift, "BVH nodes");
+    check_array(context, limits, nodes, sizeof(gpu::WideBvhNode), w.node_shift, "BVH nodes");
     check_array(context, limits, primitives, sizeof(gpu::Triangle), w.primitive_shift, "triangles");
     w.windowed = nodes > (std::uint64_t(1) << w.node_shift) || primitives > (std::uint64_t(1) << w.primitive_shift);
     return w;

@@ -1,8 +1,8 @@
 // Binding arrays larger than one storage-buffer descriptor can address (maxStorageBufferRange: 128 MiB on
 // lavapipe) as RS_STORAGE_WINDOWS windows of the same buffer (shared/storage_windows.h explains the
 // scheme, lib/storage_windows.glsl reads them): BVH nodes, triangles, shading normals and texture
-// coordinates, which grow with the scene (a 4M-triangle soup needs ~190 MB of triangles and ~240 MB of
-// nodes). Every other array stays below one window or is refused with a DeviceLimitError.
+// coordinates, which grow with the scene (a 4M-triangle soup needs ~190 MB of triangles and ~50 MB of
+// 4-wide nodes). Every other array stays below one window or is refused with a DeviceLimitError.
 #pragma once
 
 #include <cstddef>
@@ -16,8 +16,15 @@
 
 namespace rs {
 
+// Caps on the windows below the device's maxStorageBufferRange, in bytes per window (0: no cap), so that tests
+// see a small scene span several windows of each array.
+struct StorageWindowCaps {
+    std::uint64_t node_bytes = 0;
+    std::uint64_t primitive_bytes = 0;
+};
+
 struct StorageWindows {
-    std::uint32_t node_shift = 0;      // log2 of the BvhNodes per window
+    std::uint32_t node_shift = 0;      // log2 of the WideBvhNodes per window
     std::uint32_t primitive_shift = 0; // log2 of the primitives per window (Triangle, TriangleShading, TriangleTexcoords)
     bool windowed = false;             // some array spans more than one window
 };
@@ -26,15 +33,15 @@ struct StorageWindows {
 // host/packed/packed_scene.h) followed by the windows' (RS_SPEC_WINDOWED .. RS_SPEC_WINDOWS_END - 1).
 std::vector<std::uint32_t> specialization_with(std::vector<std::uint32_t> traversal, const StorageWindows& windows);
 
-// The windows for `nodes` BvhNodes and `primitives` primitives on this device: each window the largest
-// power-of-two count of elements within the device's maxStorageBufferRange, or within `window_bytes` when
+// The windows for `nodes` WideBvhNodes and `primitives` primitives on this device: each window the largest
+// power-of-two count of elements within the device's maxStorageBufferRange, or within the array's cap when
 // that is not 0 (tests force small windows so that a small scene spans several). Throws DeviceLimitError
 // (render/renderer.h) naming the array, the scene's size and the limit when an array needs more than
 // RS_STORAGE_WINDOWS windows or is over the device's maxMemoryAllocationSize or device-local memory.
 StorageWindows plan_storage_windows(const VulkanContext& context, std::uint64_t nodes, std::uint64_t primitives,
-                                    std::uint64_t window_bytes = 0);
+                                    StorageWindowCaps caps = {});
 
-// Binds a buffer of elements of `element_bytes` (BvhNode: windows.node_shift; the primitive arrays:
+// Binds a buffer of elements of `element_bytes` (WideBvhNode: windows.node_shift; the primitive arrays:
 // windows.primitive_shift) to the RS_STORAGE_WINDOWS descriptors of `binding`. Windows past the end of
 // the buffer repeat the first (valid, never read).
 void bind_storage_windows(ComputePipeline& pipeline, std::uint32_t binding, const Buffer& buffer,

@@ -1,4 +1,4 @@
-// The per-node and per-primitive arrays (BvhNode[], Triangle[], TriangleShading[], TriangleTexcoords[]),
+// The per-node and per-primitive arrays (WideBvhNode[], Triangle[], TriangleShading[], TriangleTexcoords[]),
 // each bound as RS_STORAGE_WINDOWS windows of one buffer (shared/storage_windows.h), and the one accessor
 // per array that every shader reads them through: load_node, load_triangle, load_shading, load_texcoords.
 // A scene whose arrays all fit one window (the host sets RS_SPEC_WINDOWED false) gets a kernel whose
@@ -16,7 +16,7 @@ layout(constant_id = RS_SPEC_WINDOWED) const bool rs_windowed = false;
 layout(constant_id = RS_SPEC_NODE_WINDOW_SHIFT) const uint rs_node_window_shift = 22u;
 layout(constant_id = RS_SPEC_PRIMITIVE_WINDOW_SHIFT) const uint rs_primitive_window_shift = 21u;
 
-layout(std430, set = 0, binding = RS_BINDING_NODES) readonly buffer NodeBlock { BvhNode nodes[]; }
+layout(std430, set = 0, binding = RS_BINDING_NODES) readonly buffer NodeBlock { WideBvhNode nodes[]; }
 node_windows[RS_STORAGE_WINDOWS];
 layout(std430, set = 0, binding = RS_BINDING_TRIANGLES) readonly buffer TriangleBlock { Triangle triangles[]; }
 triangle_windows[RS_STORAGE_WINDOWS];
@@ -41,7 +41,7 @@ texcoord_windows[RS_STORAGE_WINDOWS];
         return windows[2].member[j];                                                                          \
     return windows[3].member[j];
 
-BvhNode load_node(uint i) { RS_WINDOWED_LOAD(node_windows, nodes, i, rs_node_window_shift) }
+WideBvhNode load_node(uint i) { RS_WINDOWED_LOAD(node_windows, nodes, i, rs_node_window_shift) }
 Triangle load_triangle(uint i) { RS_WINDOWED_LOAD(triangle_windows, triangles, i, rs_primitive_window_shift) }
 TriangleShading load_shading(uint i) { RS_WINDOWED_LOAD(shading_windows, shading, i, rs_primitive_window_shift) }
 TriangleTexcoords load_texcoords(uint i) { RS_WINDOWED_LOAD(texcoord_windows, texcoords, i, rs_primitive_window_shift) }

@@ -1,7 +1,9 @@
 // Iterative BVH traversal with an explicit stack (no recursion): closest-hit and any-hit queries over the
-// flattened nodes of shared/layout.h. The nearer child is visited first and the farther one pushed, so
-// closest-hit queries shrink t_max early and cull more boxes. Two-level BVHs (instancing, docs/instancing.md)
-// go through the same loop.
+// 4-wide nodes of shared/layout.h (WideBvhNode). A visit tests the node's four child boxes together
+// (shared/wide_traversal.h), goes on to the nearest child hit and pushes the others, farthest first, with
+// their entry distances: closest-hit queries shrink t_max early, and a popped child that lies beyond the
+// closest hit found since it was pushed is dropped without a load. Two-level BVHs (instancing,
+// docs/instancing.md) go through the same loop.
 #ifndef RAYSTACK_LIB_TRAVERSE_GLSL
 #define RAYSTACK_LIB_TRAVERSE_GLSL
 
@@ -9,6 +11,7 @@
 #include "lib/hit_filter.glsl"
 #include "lib/instances.glsl"
 #include "shared/intersect_shapes.h"
+#include "shared/wide_traversal.h"
 
 // True unless the host says the scene has no such thing; the defaults are right for every scene.
 layout(constant_id = RS_SPEC_TWO_LEVEL) const bool rs_two_level = true;
@@ -36,8 +39,8 @@ vec3 safe_inverse(vec3 d)
 // With instances (frame.options.w > 0), nodes[0] is the root of the top level, whose leaves hold one instance
 // each. At such a leaf the ray is taken into the instance's object space, not renormalised, so that t means
 // the same in both spaces, and the instance's BLAS is walked on the same stack; popping the stack back to
-// the size it had on entry returns the ray to world space. pack_scene keeps the two levels' depths together
-// within RS_BVH_STACK_SIZE (host/packed/instancing.h).
+// the size it had on entry returns the ray to world space. RS_WIDE_BVH_STACK_SIZE bounds what the two
+// levels push together (shared/layout.h).
 bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max, bool any_hit, out Hit hit)
 {
     hit.t = t_max;
@@ -51,33 +54,32 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
     vec3 direction = world_direction;
     WatertightRay wr = watertight_ray(origin, direction);
     vec3 inv_dir = safe_inverse(direction);
-    BvhNode root = load_node(0u); // every node read goes through lib/storage_windows.glsl
-    if (intersect_box(origin, inv_dir, root.bounds_min, root.bounds_max, t_min, t_max) < 0.0)
-        return false;
 
     const uint no_base = 0xFFFFFFFFu;
     bool in_blas = !rs_two_level || frame.options.w == 0u; // a single-level BVH is one BLAS in world space
     uint blas_base = no_base;             // the stack size when the current instance was entered
     uint instance = 0u;
-    uint stack[RS_BVH_STACK_SIZE];
+    uint stack[RS_WIDE_BVH_STACK_SIZE];   // child words (shared/layout.h, WideBvhNode)
+    float stack_t[RS_WIDE_BVH_STACK_SIZE]; // their entry distances
     uint stack_size = 0u;
-    uint node = 0u;
+    uint item = 0u; // the root, an inner node
     bool found = false;
     while (true) {
-        BvhNode n = load_node(node);
-        if (rs_two_level && n.count > 0u && !in_blas) {
-            instance = n.first;
-            origin = affine_point(instances[instance].world_to_object, world_origin);
-            direction = affine_vector(instances[instance].world_to_object, world_direction);
-            wr = watertight_ray(origin, direction);
-            inv_dir = safe_inverse(direction);
-            in_blas = true;
-            blas_base = stack_size;
-            node = instances[instance].blas.x;
-            continue;
-        }
-        if (n.count > 0u) {
-            for (uint i = n.first; i < n.first + n.count; ++i) {
+        if ((item & RS_WIDE_LEAF) != 0u) {
+            uint first = item & RS_WIDE_LEAF_FIRST_MASK;
+            if (rs_two_level && !in_blas) {
+                instance = first;
+                origin = affine_point(instances[instance].world_to_object, world_origin);
+                direction = affine_vector(instances[instance].world_to_object, world_direction);
+                wr = watertight_ray(origin, direction);
+                inv_dir = safe_inverse(direction);
+                in_blas = true;
+                blas_base = stack_size;
+                item = instances[instance].blas.x;
+                continue;
+            }
+            uint end = first + ((item & ~RS_WIDE_LEAF) >> RS_WIDE_LEAF_COUNT_SHIFT) + 1u;
+            for (uint i = first; i < end; ++i) {
                 Triangle tri = load_triangle(i);
                 float t;
                 vec3 bary;
@@ -95,37 +97,49 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
                 }
             }
         } else {
-            uint left = node + 1u;
-            uint right = n.first;
-            BvhNode l = load_node(left), r = load_node(right);
-            float t_left = intersect_box(origin, inv_dir, l.bounds_min, l.bounds_max, t_min, hit.t);
-            float t_right = intersect_box(origin, inv_dir, r.bounds_min, r.bounds_max, t_min, hit.t);
-            if (t_left >= 0.0 && t_right >= 0.0) {
-                bool left_first = t_left <= t_right;
-                stack[stack_size++] = left_first ? right : left;
-                node = left_first ? left : right;
-                continue;
-            }
-            if (t_left >= 0.0) {
-                node = left;
-                continue;
-            }
-            if (t_right >= 0.0) {
-                node = right;
+            WideBvhNode n = load_node(item); // every node read goes through lib/storage_windows.glsl
+            vec4 t = intersect_child_boxes(origin, inv_dir, n, t_min, hit.t);
+            uvec4 child = n.child;
+            order_children(t, child);
+            if (t.x < RS_WIDE_MISS) {
+                if (t.w < RS_WIDE_MISS) {
+                    stack[stack_size] = child.w;
+                    stack_t[stack_size++] = t.w;
+                }
+                if (t.z < RS_WIDE_MISS) {
+                    stack[stack_size] = child.z;
+                    stack_t[stack_size++] = t.z;
+                }
+                if (t.y < RS_WIDE_MISS) {
+                    stack[stack_size] = child.y;
+                    stack_t[stack_size++] = t.y;
+                }
+                item = child.x;
                 continue;
             }
         }
-        if (rs_two_level && in_blas && stack_size == blas_base) {
-            in_blas = false;
-            blas_base = no_base;
-            origin = world_origin;
-            direction = world_direction;
-            wr = watertight_ray(origin, direction);
-            inv_dir = safe_inverse(direction);
+        // Pop the nearest pending child that can still hold a closer hit.
+        bool popped = false;
+        while (stack_size > 0u) {
+            if (rs_two_level && in_blas && stack_size == blas_base) {
+                in_blas = false;
+                blas_base = no_base;
+                origin = world_origin;
+                direction = world_direction;
+                wr = watertight_ray(origin, direction);
+                inv_dir = safe_inverse(direction);
+            }
+            --stack_size;
+            // The far bound's enlargement of intersect_child_boxes: a hit at hit.t may lie in a box whose
+            // rounded entry distance is a little beyond it.
+            if (stack_t[stack_size] <= hit.t * 1.0000004) {
+                item = stack[stack_size];
+                popped = true;
+                break;
+            }
         }
-        if (stack_size == 0u)
+        if (!popped)
             break;
-        node = stack[--stack_size];
     }
     return found;
 }

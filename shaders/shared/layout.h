@@ -20,7 +20,7 @@ namespace rs::gpu {
 
 // Descriptor set 0 bindings, shared by every integrator.
 RS_CONST(uint, RS_BINDING_FRAME, 0u);        // uniform FrameParams
-RS_CONST(uint, RS_BINDING_NODES, 1u);        // BvhNode[]
+RS_CONST(uint, RS_BINDING_NODES, 1u);        // WideBvhNode[]
 RS_CONST(uint, RS_BINDING_TRIANGLES, 2u);    // Triangle[] in BVH leaf order
 RS_CONST(uint, RS_BINDING_SHADING, 3u);      // TriangleShading[] in the same order
 RS_CONST(uint, RS_BINDING_MATERIALS, 4u);    // Material[]
@@ -40,9 +40,15 @@ RS_CONST(uint, RS_BINDING_COUNT, 14u);
 RS_CONST(uint, RS_WORKGROUP_SIZE_X, 8u);
 RS_CONST(uint, RS_WORKGROUP_SIZE_Y, 8u);
 
-// Depth of the per-invocation BVH traversal stack. A node is pushed only for the farther child, so the
-// stack holds at most the tree depth; the builder refuses trees deeper than this.
+// The deepest binary BVH (root = 1) the builder makes, and the stack of the host's binary traversal: a node is
+// pushed only for the farther child, so that stack holds at most the tree depth. The two levels of an
+// instanced scene share it (their depths together at most RS_BVH_STACK_SIZE + 2, host/packed/instancing.cpp).
 RS_CONST(uint, RS_BVH_STACK_SIZE, 64u);
+// The stack of the GPU's traversal of the 4-wide BVH (WideBvhNode below), which pushes up to three children
+// per node. Collapsing every second binary level (host/bvh/wide_bvh.h) makes a wide node out of at most
+// two levels, so a path through i binary inner nodes crosses at most ceil(i / 2) wide nodes and pushes at
+// most 3 ceil(i / 2) entries; with i_top + i_bottom <= 64 over the two levels that is at most 3 x 33.
+RS_CONST(uint, RS_WIDE_BVH_STACK_SIZE, 99u);
 
 // Specialization constant IDs (Vulkan 1.2 spec 10.8) of the traversal (lib/traverse.glsl), booleans that the
 // host sets from the packed scene (traversal_specialization, host/packed/packed_scene.h). A scene without
@@ -72,6 +78,32 @@ struct BvhNode {
     vec3 bounds_max;
     uint count;
 };
+
+// The BVH as the GPU walks it, 112 bytes per node: a 4-wide BVH collapsed from the binary one above
+// (host/bvh/wide_bvh.h). A node holds the boxes of its two to four children as one vec4 per bound and axis,
+// child i in component i, so that one visit tests four boxes in one pass of vector arithmetic with one
+// 112-byte load (shared/intersect.h, intersect_child_boxes): on lavapipe the loads and the loop around
+// a slab test cost more than its arithmetic (docs/benchmarks.md, "Where lavapipe loses"). A child word is
+//   RS_WIDE_EMPTY:           no child in this slot (its box is never tested);
+//   RS_WIDE_LEAF bit clear:  the index of an inner WideBvhNode;
+//   RS_WIDE_LEAF bit set:    a leaf, primitives [first, first + count) of Triangle[], with first in the
+//                            bits of RS_WIDE_LEAF_FIRST_MASK and count - 1 above RS_WIDE_LEAF_COUNT_SHIFT;
+//                            in the top level of an instanced scene, first is an Instance[] index, count 1.
+struct WideBvhNode {
+    vec4 lo_x;
+    vec4 hi_x;
+    vec4 lo_y;
+    vec4 hi_y;
+    vec4 lo_z;
+    vec4 hi_z;
+    uvec4 child;
+};
+RS_CONST(uint, RS_WIDE_LEAF, 0x80000000u);
+RS_CONST(uint, RS_WIDE_EMPTY, 0xFFFFFFFFu);
+RS_CONST(uint, RS_WIDE_LEAF_COUNT_SHIFT, 27u);
+RS_CONST(uint, RS_WIDE_LEAF_FIRST_MASK, 0x07FFFFFFu); // first < 2^27 (and first + count <= 2^27, so that no
+                                                      // leaf word equals RS_WIDE_EMPTY)
+RS_CONST(uint, RS_WIDE_LEAF_MAX_COUNT, 16u);
 
 // A primitive as the traversal loop reads it, 48 bytes: a triangle's three world-space vertices, or an
 // analytic shape (flags & RS_PRIMITIVE_KIND_MASK, intersected by its implicit equation, shared/intersect_shapes.h):
@@ -148,8 +180,9 @@ RS_CONST(uint, RS_MATERIAL_CULL_BACK_FACES, 32u); // glTF doubleSided false (3.9
 struct Instance {
     vec4 world_to_object[3]; // rows of the inverse; their 3x3 part, transposed, also maps normals to world
     vec4 object_to_world[3]; // rows of the placement
-    uvec4 blas;              // x: root node of its BLAS in BvhNode[]; y: its first primitive in Triangle[];
-                             // z: its primitive count; w: the Scene mesh index (RS_INSTANCE_WORLD for instance 0)
+    uvec4 blas;              // x: root node of its BLAS (BvhNode[] on the host, WideBvhNode[] on the GPU);
+                             // y: its first primitive in Triangle[]; z: its primitive count;
+                             // w: the Scene mesh index (RS_INSTANCE_WORLD for instance 0)
 };
 RS_CONST(uint, RS_INSTANCE_WORLD, 0xFFFFFFFFu);
 
@@ -221,6 +254,8 @@ struct RenderCounters {
 static_assert(sizeof(RenderCounters) == 48 && offsetof(RenderCounters, dropped) == 32);
 static_assert(sizeof(BvhNode) == 32 && offsetof(BvhNode, first) == 12 && offsetof(BvhNode, bounds_max) == 16 &&
               offsetof(BvhNode, count) == 28);
+static_assert(sizeof(WideBvhNode) == 112 && offsetof(WideBvhNode, hi_x) == 16 && offsetof(WideBvhNode, lo_z) == 64 &&
+              offsetof(WideBvhNode, child) == 96);
 static_assert(sizeof(Triangle) == 48 && offsetof(Triangle, material) == 12 && offsetof(Triangle, v1) == 16 &&
               offsetof(Triangle, source) == 28 && offsetof(Triangle, v2) == 32 && offsetof(Triangle, flags) == 44);
 static_assert(sizeof(TriangleShading) == 48);

@@ -4,8 +4,8 @@
 // i >> shift, so the shader picks the window with a shift and a mask and every index into the descriptor
 // array is a compile-time constant: core Vulkan 1.2, without descriptor indexing (which Mesa 22.3 lacks)
 // or non-uniform indexing of descriptor arrays. The windowed arrays are the per-node and per-primitive
-// ones (BvhNode[], Triangle[], TriangleShading[], TriangleTexcoords[]); lib/storage_windows.glsl reads
-// them and host/gpu/storage_windows.h binds them. Valid C++ and GLSL like shared/layout.h.
+// ones (WideBvhNode[], Triangle[], TriangleShading[], TriangleTexcoords[]); lib/storage_windows.glsl reads
+// them and host/render/storage_windows.h binds them. Valid C++ and GLSL like shared/layout.h.
 #ifndef RAYSTACK_SHADERS_SHARED_STORAGE_WINDOWS_H
 #define RAYSTACK_SHADERS_SHARED_STORAGE_WINDOWS_H
 
@@ -17,13 +17,13 @@ namespace rs::gpu {
 #endif
 
 // Descriptors per windowed binding (lib/storage_windows.glsl has one branch per window): with lavapipe's
-// 128 MiB, 4 windows hold 16M nodes (2^22 per window) and 8M primitives (2^21 48-byte records per window).
+// 128 MiB, 4 windows hold 4M nodes (2^20 112-byte nodes per window) and 8M primitives (2^21 48-byte records per window).
 RS_CONST(uint, RS_STORAGE_WINDOWS, 4u);
 
 // Specialization constant IDs after the traversal's (shared/layout.h), so that one added there moves these
 // along; traversal_specialization (host/packed/packed_scene.h) gives their values.
 RS_CONST(uint, RS_SPEC_WINDOWED, RS_SPEC_COUNT);                   // bool: some array spans several windows
-RS_CONST(uint, RS_SPEC_NODE_WINDOW_SHIFT, RS_SPEC_COUNT + 1u);      // log2 of the BvhNodes per window
+RS_CONST(uint, RS_SPEC_NODE_WINDOW_SHIFT, RS_SPEC_COUNT + 1u);      // log2 of the WideBvhNodes per window
 RS_CONST(uint, RS_SPEC_PRIMITIVE_WINDOW_SHIFT, RS_SPEC_COUNT + 2u); // log2 of the primitives per window
 RS_CONST(uint, RS_SPEC_WINDOWS_END, RS_SPEC_COUNT + 3u);            // one past the last of these IDs
 

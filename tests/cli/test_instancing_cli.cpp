@@ -71,8 +71,9 @@ TEST(InstancingCli, StatsReportInstancesAndDeviceMemoryConsistently)
     EXPECT_EQ(parts["shading"], unique * sizeof(gpu::TriangleShading)) << list;
     EXPECT_EQ(parts["texcoords"], unique * sizeof(gpu::TriangleTexcoords)) << list;
     EXPECT_EQ(parts["instances"], instances * sizeof(gpu::Instance)) << list;
-    // The top level, the world BLAS (one leaf) and the instanced mesh's BLAS (one leaf).
-    EXPECT_EQ(parts["nodes"], (tlas_nodes + 2) * sizeof(gpu::BvhNode)) << list;
+    // The GPU's 4-wide nodes: the top level's four instances in one, and one each for the world BLAS and the
+    // instanced mesh's BLAS (one leaf each).
+    EXPECT_EQ(parts["nodes"], 3 * sizeof(gpu::WideBvhNode)) << list;
 }
 
 } // namespace

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "gpu/vulkan_context.h"
+#include "packed/device_bvh.h"
 #include "packed/packed_scene.h"
 #include "reference/raycast_reference.h"
 #include "render/renderer.h"
@@ -126,12 +127,13 @@ TEST_F(InstancingGpu, ThousandInstancesOfA100kTriangleMeshRenderInTheMemoryOfOne
     std::uint64_t device_bytes = 0;
     for (const Renderer::DeviceBuffer& b : renderer.device_buffers())
         device_bytes += b.bytes;
-    const std::uint64_t copy_bytes = one.bvh.nodes.size() * sizeof(gpu::BvhNode) +
+    const std::uint64_t copy_bytes = device_bvh(one).nodes.size() * sizeof(gpu::WideBvhNode) +
                                      one.triangles.size() * sizeof(gpu::Triangle) +
                                      one.shading.size() * sizeof(gpu::TriangleShading) +
                                      one.texcoords.size() * sizeof(gpu::TriangleTexcoords);
     const std::uint64_t placements = columns * rows;
-    const std::uint64_t ideal = copy_bytes + (placements + 1) * sizeof(gpu::Instance) + (2 * placements + 1) * sizeof(gpu::BvhNode);
+    // A top level over placements + 1 instances needs at least placements / 3 4-wide nodes (one leaf each).
+    const std::uint64_t ideal = copy_bytes + (placements + 1) * sizeof(gpu::Instance) + (placements / 3 + 1) * sizeof(gpu::WideBvhNode);
     EXPECT_LE(double(device_bytes), 1.25 * double(ideal)) << device_bytes << " bytes on the device";
     EXPECT_LT(device_bytes, placements * copy_bytes / 100) << "the flattened scene would take " << placements * copy_bytes;
 

@@ -20,9 +20,11 @@
 #include "bench/ray_batches.h"
 #include "bench/traced_scene.h"
 #include "bvh/bvh_traversal.h"
+#include "bvh/wide_bvh.h"
 #include "gpu/compute_pipeline.h"
 #include "gpu/vk_check.h"
 #include "gpu/vulkan_context.h"
+#include "packed/device_bvh.h"
 #include "packed/packed_scene.h"
 #include "render/renderer.h"
 #include "render/storage_windows.h"
@@ -34,8 +36,10 @@
 namespace rs {
 namespace {
 
-// 2^10 triangles (48 bytes) and 2^10 nodes (32 bytes: 1536, rounded down to a power of two) per window.
-constexpr std::uint64_t kTraceWindowBytes = 1024 * 48;
+// 2^8 4-wide nodes (112 bytes) and 2^10 triangles (48 bytes) per window.
+constexpr StorageWindowCaps kTraceWindows{256 * 112, 1024 * 48};
+// 2^4 nodes and 2^8 primitives per window: the test scenes' 40-50 nodes and 300-1000 primitives span several.
+constexpr StorageWindowCaps kRenderWindows{16 * 112, 256 * 48};
 
 class StorageWindowsGpu : public ::testing::Test {
 protected:
@@ -47,18 +51,21 @@ protected:
     // also brute force over every triangle.
     void expect_windowed_agreement(const bench::BenchScene& scene, const std::vector<gpu::TraceRay>& rays, bool any_hit)
     {
-        // Leaves of one or two triangles (traversal cost 1), so that the nodes span three windows too.
+        // Leaves of one or two triangles (traversal cost 1), collapsed two binary levels to a wide node without
+        // merging leaves (widen_bvh_two_levels), so that the nodes span three windows too.
         BvhBuildOptions small_leaves;
         small_leaves.traversal_cost = 1.0f;
-        const bench::TracedScene traced = bench::prepare_scene(scene.positions, small_leaves);
-        bench::GpuTracer tracer(context, traced, bench::TraceBackend::bvh, kTraceWindowBytes);
+        bench::TracedScene traced = bench::prepare_scene(scene.positions, small_leaves);
+        const std::uint32_t root = 0;
+        traced.wide_nodes = widen_bvh_two_levels(traced.bvh.nodes, std::span<const std::uint32_t>(&root, 1)).nodes;
+        bench::GpuTracer tracer(context, traced, bench::TraceBackend::bvh, kTraceWindows);
         const StorageWindows& w = tracer.storage_windows();
         ASSERT_TRUE(w.windowed);
         ASSERT_EQ(w.primitive_shift, 10u);
-        ASSERT_EQ(w.node_shift, 10u);
+        ASSERT_EQ(w.node_shift, 8u);
         // The scene spans at least three windows of each array, so every window but possibly the last is read.
         ASSERT_GT(traced.triangles.size(), 2u << w.primitive_shift);
-        ASSERT_GT(traced.bvh.nodes.size(), 2u << w.node_shift);
+        ASSERT_GT(traced.wide_nodes.size(), 2u << w.node_shift);
         tracer.set_rays(rays);
         tracer.trace(any_hit);
         const std::vector<gpu::TraceHit> gpu_hits = tracer.hits();
@@ -84,26 +91,28 @@ protected:
     }
 
     Image render(const PackedScene& packed, const Camera& camera, const std::string& integrator, std::uint32_t spp,
-                 std::uint64_t window_bytes)
+                 StorageWindowCaps window_caps)
     {
         gpu::FrameParams frame = make_frame_params(camera, packed, 48, 36, 7u, spp > 1);
-        Renderer renderer(context, packed, integrator, frame, TexturePath::automatic, window_bytes);
+        Renderer renderer(context, packed, integrator, frame, TexturePath::automatic, window_caps);
         renderer.add_samples(spp);
         EXPECT_EQ(renderer.counts().nonfinite_samples, 0u);
         return renderer.mean();
     }
 
-    // The same scene rendered with windows of `window_bytes` and without: equal images.
-    void expect_render_through_windows(const Scene& scene, std::uint64_t window_bytes, const std::vector<std::string>& integrators)
+    // The same scene rendered with windows of `window_caps` and without: equal images.
+    void expect_render_through_windows(const Scene& scene, StorageWindowCaps window_caps, const std::vector<std::string>& integrators)
     {
         const PackedScene packed = pack_scene(scene);
-        const StorageWindows w = plan_storage_windows(context, packed.bvh.nodes.size(), packed.triangles.size(), window_bytes);
-        ASSERT_TRUE(w.windowed) << packed.triangles.size() << " primitives, " << packed.bvh.nodes.size() << " nodes";
+        const std::size_t nodes = device_bvh(packed).nodes.size();
+        const StorageWindows w = plan_storage_windows(context, nodes, packed.triangles.size(), window_caps);
+        ASSERT_TRUE(w.windowed) << packed.triangles.size() << " primitives, " << nodes << " nodes";
         ASSERT_GT(packed.triangles.size(), 1u << w.primitive_shift);
+        ASSERT_GT(nodes, 1u << w.node_shift);
         for (const std::string& integrator : integrators) {
             const std::uint32_t spp = integrator == "path" ? 4 : 1;
-            const Image direct = render(packed, *scene.camera, integrator, spp, 0);
-            const Image windowed = render(packed, *scene.camera, integrator, spp, window_bytes);
+            const Image direct = render(packed, *scene.camera, integrator, spp, {});
+            const Image windowed = render(packed, *scene.camera, integrator, spp, window_caps);
             ASSERT_EQ(direct.pixels.size(), windowed.pixels.size());
             std::size_t differing = 0;
             float brightest = 0.0f;
@@ -139,14 +148,13 @@ TEST_F(StorageWindowsGpu, AnyHitAndSecondaryRaysThroughWindowsMatchTheCpuTravers
 // reads are raycast's, is left out.)
 TEST_F(StorageWindowsGpu, RenderThroughWindowsEqualsRenderWithout)
 {
-    // 256 primitives and 256 nodes (12288 / 32 = 384, rounded down to a power of two) per window.
-    expect_render_through_windows(test::showcase_scene(), 256 * 48, {"raycast", "path"});
+    expect_render_through_windows(test::showcase_scene(), kRenderWindows, {"raycast", "path"});
 }
 
 // Two levels: the top level, the BLASes and their primitives all live in the windowed arrays.
 TEST_F(StorageWindowsGpu, InstancedRenderThroughWindowsEqualsRenderWithout)
 {
-    expect_render_through_windows(test::instanced_scene(), 256 * 48, {"raycast"});
+    expect_render_through_windows(test::instanced_scene(), kRenderWindows, {"raycast"});
 }
 
 // A scene over RS_STORAGE_WINDOWS windows is refused with one line naming the array, its size and the limit.
@@ -155,7 +163,7 @@ TEST_F(StorageWindowsGpu, SceneOverTheWindowsIsRefusedWithTheLimit)
     const bench::BenchScene scene = bench::generate_scene(bench::Generator::random_triangles, 3000, 5);
     const bench::TracedScene traced = bench::prepare_scene(scene.positions, {});
     try {
-        bench::GpuTracer tracer(context, traced, bench::TraceBackend::bvh, 256 * 48); // 4 windows: 1024 triangles
+        bench::GpuTracer tracer(context, traced, bench::TraceBackend::bvh, StorageWindowCaps{0, 256 * 48}); // 4 windows: 1024 triangles
         ADD_FAILURE() << "3000 triangles were bound through 4 windows of 256";
     } catch (const DeviceLimitError& e) {
         const std::string what = e.what();
@@ -170,7 +178,7 @@ TEST_F(StorageWindowsGpu, SceneWithinOneWindowIsNotWindowed)
 {
     const StorageWindows w = plan_storage_windows(context, 1000, 1000);
     EXPECT_FALSE(w.windowed);
-    EXPECT_LE(std::uint64_t(sizeof(gpu::BvhNode)) << w.node_shift, context.info().max_storage_buffer_range);
+    EXPECT_LE(std::uint64_t(sizeof(gpu::WideBvhNode)) << w.node_shift, context.info().max_storage_buffer_range);
     EXPECT_LE(std::uint64_t(sizeof(gpu::Triangle)) << w.primitive_shift, context.info().max_storage_buffer_range);
     EXPECT_GT(std::uint64_t(sizeof(gpu::Triangle)) << (w.primitive_shift + 1), context.info().max_storage_buffer_range);
 }
