@@ -21,6 +21,7 @@
 #include "bench/traced_scene.h"
 #include "bench/traversal_profile.h"
 #include "bvh/bvh_traversal.h"
+#include "bvh/wide_bvh.h"
 #include "gpu/vk_check.h"
 #include "gpu/vulkan_context.h"
 #include "render/renderer.h"
@@ -309,7 +310,12 @@ void Suite::bench_scene(const BenchScene& scene)
     auto build_rate = [&](const BvhBuildOptions& o, std::vector<double>* cpu) {
         return measure_rate(plan_.build_repeats, mtris, [&] {
             const double cpu_start = process_cpu_seconds();
-            const double seconds = wall_seconds([&] { (void)build_bvh(scene.positions, o); });
+            // The GPU's tree is the 4-wide collapse of the binary one: both are the build.
+            const double seconds = wall_seconds([&] {
+                const Bvh bvh = build_bvh(scene.positions, o);
+                const std::uint32_t root = 0;
+                (void)widen_bvh(bvh.nodes, std::span<const std::uint32_t>(&root, 1));
+            });
             if (cpu)
                 cpu->push_back(process_cpu_seconds() - cpu_start);
             return seconds;
@@ -483,7 +489,7 @@ void Suite::bench_scene(const BenchScene& scene)
         }
         std::vector<gpu::TraceHit> cpu_hits;
         f.cpu = measure_rate(plan_.cpu_repeats, mrays, [&] {
-            return wall_seconds([&] { cpu_hits = trace_on_cpu(traced, batch.rays, batch.any_hit, threads_); });
+            return wall_seconds([&] { cpu_hits = trace_on_cpu(traced, batch.rays, batch.any_hit, threads_, CpuTree::wide); });
         });
         record("raystack-cpu", threads_, f.cpu);
 

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "bvh/bvh_traversal.h"
+#include "bvh/wide_traversal.h"
 
 namespace rs::bench {
 
@@ -31,14 +32,17 @@ void parallel_chunks(std::size_t count, unsigned threads, const std::function<vo
 }
 
 std::vector<gpu::TraceHit> trace_on_cpu(const TracedScene& scene, std::span<const gpu::TraceRay> rays, bool any_hit,
-                                        unsigned threads)
+                                        unsigned threads, CpuTree tree)
 {
     std::vector<gpu::TraceHit> hits(rays.size(), gpu::TraceHit{std::numeric_limits<float>::infinity(), gpu::RS_TRACE_MISS});
     parallel_chunks(rays.size(), threads, [&](std::size_t begin, std::size_t end) {
         for (std::size_t i = begin; i < end; ++i) {
             const gpu::TraceRay& r = rays[i];
             const Ray ray{r.origin, r.direction, r.t_min, r.t_max};
-            if (any_hit) {
+            if (tree == CpuTree::wide) {
+                if (auto hit = trace_wide(scene.wide_nodes, scene.triangles, ray, any_hit))
+                    hits[i] = {any_hit ? r.t_max : hit->t, any_hit ? 0u : scene.triangles[hit->triangle].source};
+            } else if (any_hit) {
                 if (trace_any(scene.bvh, scene.triangles, ray))
                     hits[i] = {r.t_max, 0u};
             } else if (auto hit = trace_closest(scene.bvh, scene.triangles, ray)) {

@@ -1,6 +1,7 @@
-// The CPU traversal of host/bvh (the same loop and arithmetic as shaders/lib/traverse.glsl, compiled as
-// native C++) over a ray batch on several threads: the reference the GPU kernel is checked against, and
-// the "same inner loop, native" figure the benchmark sets beside lavapipe's.
+// CPU traversal of host/bvh over a ray batch on several threads: over the binary tree (bvh_traversal.h),
+// the reference the GPU kernel is checked against, independent of the 4-wide collapse; or over the GPU's
+// 4-wide nodes with the GPU's loop (wide_traversal.h, the same arithmetic as shaders/lib/traverse.glsl
+// compiled as native C++), the "same inner loop, native" figure the benchmark sets beside lavapipe's.
 #pragma once
 
 #include <functional>
@@ -14,8 +15,9 @@ namespace rs::bench {
 
 // Results in the trace kernel's convention (shared/trace_layout.h): input-order primitive ids, misses as
 // (+inf, RS_TRACE_MISS), any-hit reporting (t_max, 0). threads == 0: all hardware threads.
+enum class CpuTree { binary, wide };
 std::vector<gpu::TraceHit> trace_on_cpu(const TracedScene& scene, std::span<const gpu::TraceRay> rays, bool any_hit,
-                                        unsigned threads = 0);
+                                        unsigned threads = 0, CpuTree tree = CpuTree::binary);
 
 // Runs body(begin, end) over [0, count) split in contiguous chunks on `threads` threads (0: all hardware
 // threads), the calling thread included.
