@@ -4,12 +4,19 @@
 #include <array>
 #include <stdexcept>
 #include <string>
-#include <unordered_map>
 
 namespace rs {
 namespace {
 
 constexpr std::uint32_t kSlots = 4;
+constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+
+// The binary nodes that fill a wide node's slots, in order.
+struct Slots {
+    std::array<std::uint32_t, kSlots> node{};
+    std::uint32_t size = 0;
+    void push_back(std::uint32_t n) { node[size++] = n; }
+};
 
 enum class Collapse {
     sah,        // the distribution of each subtree over the slots that minimises the SAH cost (below)
@@ -81,9 +88,9 @@ public:
     }
 
     // The binary nodes that fill the slots of the wide node made from inner node `index`.
-    std::vector<std::uint32_t> slots(std::uint32_t index) const
+    Slots slots(std::uint32_t index) const
     {
-        std::vector<std::uint32_t> out;
+        Slots out;
         split_into(index, 4, out);
         return out;
     }
@@ -126,14 +133,14 @@ private:
     }
 
     // Node `index`'s subtree in at most j slots, as the costs chose (index's own wide node: always split).
-    void split_into(std::uint32_t index, int j, std::vector<std::uint32_t>& out) const
+    void split_into(std::uint32_t index, int j, Slots& out) const
     {
         const Cost& c = cost_[index];
         const int j1 = c.split_left[j - 1];
         distribute(index + 1, j1, out);
         distribute(nodes_[index].first, j - j1, out);
     }
-    void distribute(std::uint32_t index, int j, std::vector<std::uint32_t>& out) const
+    void distribute(std::uint32_t index, int j, Slots& out) const
     {
         const Cost& c = cost_[index];
         if (j == 1 || c.one <= c.split[j - 1])
@@ -164,32 +171,33 @@ std::uint32_t leaf_word(const gpu::BvhNode& leaf, std::uint32_t index)
 class Collapser {
 public:
     // sah: the costs that choose the slots; none: two binary levels per wide node.
-    Collapser(std::span<const gpu::BvhNode> nodes, const SahCollapse* sah) : binary_(nodes), sah_(sah) {}
+    Collapser(std::span<const gpu::BvhNode> nodes, const SahCollapse* sah)
+        : binary_(nodes), sah_(sah), made_(nodes.size(), kNone)
+    {
+    }
 
     // The wide node made from binary node `index` (collapsed once, however often it is asked for).
     std::uint32_t collapse(std::uint32_t index)
     {
-        if (const auto found = made_.find(index); found != made_.end())
-            return found->second;
+        if (made_[index] != kNone)
+            return made_[index];
         const std::uint32_t wide = std::uint32_t(wide_.size());
-        made_.emplace(index, wide);
+        made_[index] = wide;
         wide_.push_back(gpu::WideBvhNode{});
         need_.push_back(0);
         const gpu::BvhNode& n = binary_[index];
-        std::vector<std::uint32_t> slots;
-        // The placeholder of an empty tree is an inner node that names itself as its second child.
-        if (!is_leaf(n) && n.first <= index)
-            slots = {};
-        else if (is_leaf(n))
-            slots = {index}; // a tree that is a single leaf: a root with that one child
-        else
+        Slots slots;
+        // The placeholder of an empty tree is an inner node that names itself as its second child: no slots.
+        if (is_leaf(n))
+            slots.push_back(index); // a tree that is a single leaf: a root with that one child
+        else if (n.first > index)
             slots = sah_ ? sah_->slots(index) : two_levels(index);
 
         gpu::WideBvhNode node{};
         node.child = glm::uvec4(gpu::RS_WIDE_EMPTY);
         std::uint32_t deepest_child = 0;
         for (std::uint32_t s = 0; s < kSlots; ++s) {
-            const gpu::BvhNode* c = s < slots.size() ? &binary_[slots[s]] : nullptr;
+            const gpu::BvhNode* c = s < slots.size ? &binary_[slots.node[s]] : nullptr;
             // An empty slot keeps a zero box: intersect_child_boxes skips it by its child word.
             node.lo_x[s] = c ? c->bounds_min.x : 0.0f;
             node.lo_y[s] = c ? c->bounds_min.y : 0.0f;
@@ -199,16 +207,16 @@ public:
             node.hi_z[s] = c ? c->bounds_max.z : 0.0f;
             if (!c)
                 continue;
-            if (is_leaf(*c) || (sah_ && sah_->slot_is_leaf(slots[s]))) {
-                node.child[s] = leaf_word(sah_ ? sah_->leaf_of(slots[s]) : *c, slots[s]);
+            if (is_leaf(*c) || (sah_ && sah_->slot_is_leaf(slots.node[s]))) {
+                node.child[s] = leaf_word(sah_ ? sah_->leaf_of(slots.node[s]) : *c, slots.node[s]);
             } else {
-                const std::uint32_t w = collapse(slots[s]);
+                const std::uint32_t w = collapse(slots.node[s]);
                 node.child[s] = w;
                 deepest_child = std::max(deepest_child, need_[w]);
             }
         }
         // A visit pushes every child hit but the nearest, and may go on into any of them.
-        need_[wide] = (slots.empty() ? 0 : std::uint32_t(slots.size()) - 1) + deepest_child;
+        need_[wide] = (slots.size == 0 ? 0 : slots.size - 1) + deepest_child;
         wide_[wide] = node;
         return wide;
     }
@@ -218,9 +226,9 @@ public:
 
 private:
     // The children of inner node `index`, each inner one replaced by its own two children.
-    std::vector<std::uint32_t> two_levels(std::uint32_t index) const
+    Slots two_levels(std::uint32_t index) const
     {
-        std::vector<std::uint32_t> opened;
+        Slots opened;
         for (std::uint32_t s : {index + 1, binary_[index].first}) {
             if (is_leaf(binary_[s])) {
                 opened.push_back(s);
@@ -236,7 +244,7 @@ private:
     const SahCollapse* sah_;
     std::vector<gpu::WideBvhNode> wide_;
     std::vector<std::uint32_t> need_;
-    std::unordered_map<std::uint32_t, std::uint32_t> made_;
+    std::vector<std::uint32_t> made_; // binary node -> the wide node made from it, kNone before
 };
 
 void check_roots(std::span<const gpu::BvhNode> nodes, std::span<const std::uint32_t> roots)
