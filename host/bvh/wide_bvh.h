@@ -1,9 +1,9 @@
 // The 4-wide BVH that the GPU walks (WideBvhNode, shaders/shared/layout.h), collapsed from the binary BVH that
 // the builder makes (bvh.h). The host keeps the binary tree for its own traversal, statistics and tests;
 // the wide one exists only to be uploaded. A 4-wide node tests four boxes per visit with one 112-byte load,
-// where the binary tree needs two visits of two 32-byte loads each, and holds the same leaves in about a third
-// as many nodes (Dammertz, Hanika, Keller, "Shallow Bounding Volume Hierarchies for Fast SIMD Ray Tracing of
-// Incoherent Rays", EGSR 2008, collapse a binary SAH tree into four-wide nodes the same way).
+// where the binary tree needs two visits of two 32-byte loads each (Dammertz, Hanika, Keller, "Shallow
+// Bounding Volume Hierarchies for Fast SIMD Ray Tracing of Incoherent Rays", EGSR 2008), and with small
+// subtrees merged into leaves it has a sixth to an eighth as many nodes (docs/benchmarks.md, "4-wide nodes").
 #pragma once
 
 #include <cstdint>
