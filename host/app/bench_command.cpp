@@ -19,6 +19,7 @@ struct BenchOptions {
     std::string only;    // "traversal", "trace", "build" or "path": one part of the suite
     std::string mitsuba; // a Python that imports mitsuba: the path tracer's peer
     std::optional<float> traversal_cost; // --traversal-cost: the builder's SAH traversal cost instead of its default
+    std::optional<float> wide_node_cost; // --wide-node-cost: the 4-wide collapse's cost of a node visit instead of its default
     std::string mesh;
     std::string rays;
     bool any_hit = false;
@@ -67,6 +68,10 @@ Command add_bench_command(CLI::App& app)
                     "SAH cost of an inner node relative to a triangle test for the suite's BVH builds (default: the "
                     "builder's, BvhBuildOptions in host/bvh/bvh.h)")
         ->check(CLI::Range(0.01f, 100.0f));
+    sub->add_option("--wide-node-cost", o->wide_node_cost,
+                    "SAH cost of a 4-wide node visit relative to a triangle test for the collapse of the suite's trees into "
+                    "the GPU's nodes (default: wide_node_cost in host/bvh/wide_bvh.h)")
+        ->check(CLI::Range(0.01f, 100.0f));
     auto* mesh = sub->add_option("--mesh", o->mesh, "External batch: a mesh file (MSH1, see docs/benchmarks.md)");
     auto* rays = sub->add_option("--rays", o->rays, "External batch: a ray file (RAY1)");
     auto* any = sub->add_flag("--any-hit", o->any_hit, "External batch: any-hit (shadow) queries instead of closest hit");
@@ -84,9 +89,9 @@ Command add_bench_command(CLI::App& app)
     return {sub, [o]() {
         if (!o->mesh.empty()) {
             if (o->quick || o->smoke || !o->json.empty() || !o->scenes.empty() || !o->only.empty() || !o->mitsuba.empty() ||
-                o->traversal_cost) {
+                o->traversal_cost || o->wide_node_cost) {
                 std::cerr << "raystack: error: --mesh/--rays trace one external batch; --quick, --json, --scene, --only, "
-                             "--mitsuba and --traversal-cost are for the suite\n";
+                             "--mitsuba, --traversal-cost and --wide-node-cost are for the suite\n";
                 return 2;
             }
             if (!o->out.empty() && !writable_parent(o->out, "--out"))
@@ -125,6 +130,7 @@ Command add_bench_command(CLI::App& app)
         s.traces_only = o->only == "trace";
         s.mitsuba_python = o->mitsuba;
         s.traversal_cost = o->traversal_cost;
+        s.wide_node_cost = o->wide_node_cost;
         std::ostringstream command;
         command << "raystack bench" << (o->quick ? " --quick" : "") << (o->smoke ? " --smoke" : "");
         for (const std::string& scene : o->scenes)
@@ -138,6 +144,10 @@ Command add_bench_command(CLI::App& app)
             command << " --only " << o->only;
         if (!o->mitsuba.empty())
             command << " --mitsuba " << o->mitsuba;
+        if (o->traversal_cost)
+            command << " --traversal-cost " << *o->traversal_cost;
+        if (o->wide_node_cost)
+            command << " --wide-node-cost " << *o->wide_node_cost;
         if (!o->json.empty())
             command << " --json " << o->json;
         s.command = command.str();

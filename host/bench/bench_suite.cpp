@@ -300,6 +300,7 @@ void Suite::bench_scene(const BenchScene& scene)
     BvhBuildOptions costs;
     if (options_.traversal_cost)
         costs.traversal_cost = *options_.traversal_cost;
+    const float wide_cost = options_.wide_node_cost.value_or(rs::wide_node_cost);
     BvhBuildOptions one_thread = costs;
     one_thread.threads = 1;
     BvhBuildOptions all_threads = costs;
@@ -314,7 +315,7 @@ void Suite::bench_scene(const BenchScene& scene)
             const double seconds = wall_seconds([&] {
                 const Bvh bvh = build_bvh(scene.positions, o);
                 const std::uint32_t root = 0;
-                (void)widen_bvh(bvh.nodes, std::span<const std::uint32_t>(&root, 1));
+                (void)widen_bvh(bvh.nodes, std::span<const std::uint32_t>(&root, 1), wide_cost);
             });
             if (cpu)
                 cpu->push_back(process_cpu_seconds() - cpu_start);
@@ -326,7 +327,7 @@ void Suite::bench_scene(const BenchScene& scene)
     const bool time_builds = !options_.traces_only;
     const Measurement build1 = time_builds ? build_rate(one_thread, &cpu1) : Measurement{};
     const Measurement buildn = time_builds ? build_rate(all_threads, nullptr) : Measurement{};
-    const TracedScene traced = prepare_scene(scene.positions, all_threads);
+    const TracedScene traced = prepare_scene(scene.positions, all_threads, nullptr, wide_cost);
     const BvhStats stats = bvh_stats(traced.bvh, costs);
     // The quality yardstick: an exact SAH sweep at every node over the same triangles, its cost by the same
     // formula (bvh_stats, the same costs). Built once: it is a reference, not a contender.
@@ -357,6 +358,8 @@ void Suite::bench_scene(const BenchScene& scene)
     report_.add(with({{"kind", "bvh"},
                       {"tracer", "raystack"},
                       {"nodes", stats.node_count},
+                      {"wide_nodes", traced.wide_nodes.size()},
+                      {"wide_node_cost", wide_cost},
                       {"leaves", stats.leaf_count},
                       {"depth", stats.depth},
                       {"mean_leaf_size", stats.mean_leaf_size},

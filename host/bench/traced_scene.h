@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "bvh/bvh.h"
+#include "bvh/wide_bvh.h"
 #include "shared/layout.h"
 
 namespace rs::bench {
@@ -17,7 +18,9 @@ struct TracedScene {
     std::vector<gpu::Triangle> triangles; // leaf order
 };
 
-// Builds the BVH and orders the triangles; `seconds` receives the build time of build_bvh alone.
-TracedScene prepare_scene(std::span<const glm::vec3> positions, const BvhBuildOptions& options, double* seconds = nullptr);
+// Builds the BVH, collapses it with `wide_node_cost` (bvh/wide_bvh.h) and orders the triangles; `seconds`
+// receives the build time of build_bvh alone.
+TracedScene prepare_scene(std::span<const glm::vec3> positions, const BvhBuildOptions& options, double* seconds = nullptr,
+                          float wide_node_cost = rs::wide_node_cost);
 
 } // namespace rs::bench

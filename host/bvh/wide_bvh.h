@@ -36,7 +36,8 @@ struct WideBvh {
 //
 // wide_node_cost: a visit loads 112 bytes and tests four slabs. Isolated, a slab test costs lavapipe 1.6
 // triangle tests (docs/benchmarks.md, "Inner loop, both ways"), but the four share one load and one loop
-// iteration; 4 is that estimate, not a swept optimum (docs/benchmarks.md, "4-wide nodes").
+// iteration. Of 2, 4 and 8 (`raystack bench --wide-node-cost`), none was faster on both Mesas beyond the
+// machine's noise; 4 is the middle (docs/benchmarks.md, "4-wide nodes").
 inline constexpr float wide_node_cost = 4.0f;
 
 WideBvh widen_bvh(std::span<const gpu::BvhNode> nodes, std::span<const std::uint32_t> roots,

@@ -190,5 +190,37 @@ TEST(BenchCli, TraversalCostChangesTheSuitesTrees)
     EXPECT_EQ(line_count(batch.err), 1) << batch.err;
 }
 
+// --wide-node-cost reaches the collapse of the suite's trees into the GPU's 4-wide nodes: a dearer wide node
+// merges more subtrees into leaves (host/bvh/wide_bvh.cpp), so fewer wide nodes and fewer device bytes over
+// the same binary tree.
+TEST(BenchCli, WideNodeCostChangesTheGpusNodes)
+{
+    const fs::path dir = test::scratch_dir();
+    auto bvh_of = [&](const char* cost) {
+        const fs::path json = dir / (std::string("wide-") + cost + ".json");
+        auto r = run_raystack({"bench", "--smoke", "--only", "trace", "--scene", "sphere", "--wide-node-cost", cost, "--json",
+                               json.string()});
+        EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
+        const nlohmann::json doc = nlohmann::json::parse(read_file(json));
+        for (const nlohmann::json& rec : doc["records"])
+            if (rec["kind"] == "bvh")
+                return rec;
+        ADD_FAILURE() << "no bvh record with --wide-node-cost " << cost;
+        return nlohmann::json{};
+    };
+    const nlohmann::json cheap = bvh_of("0.5"), dear = bvh_of("16");
+    ASSERT_FALSE(cheap.is_null() || dear.is_null());
+    EXPECT_EQ(dear["nodes"], cheap["nodes"]); // the same binary tree
+    EXPECT_EQ(cheap["wide_node_cost"].get<double>(), 0.5);
+    EXPECT_LT(dear["wide_nodes"].get<double>(), cheap["wide_nodes"].get<double>());
+    EXPECT_LT(dear["device_bytes_per_triangle"].get<double>(), cheap["device_bytes_per_triangle"].get<double>());
+
+    auto batch = run_raystack({"bench", "--mesh", (dir / "m.msh").string(), "--rays", (dir / "r.ray").string(),
+                               "--wide-node-cost", "2"});
+    EXPECT_EQ(batch.exit_code, 2) << batch.err;
+    EXPECT_NE(batch.err.find("--wide-node-cost"), std::string::npos) << batch.err;
+    EXPECT_EQ(line_count(batch.err), 1) << batch.err;
+}
+
 } // namespace
 } // namespace rs
