@@ -160,34 +160,41 @@ TEST(BenchCli, SmokeSuiteWritesOneRecordPerMeasurement)
     EXPECT_GE(agreements, 3 * 4);
 }
 
+// The smoke suite's bvh record for the sphere with `option value` (null after a failure).
+nlohmann::json sphere_bvh_record(const fs::path& dir, const std::string& option, const std::string& value)
+{
+    const fs::path json = dir / (option.substr(2) + "-" + value + ".json");
+    auto r = run_raystack({"bench", "--smoke", "--only", "trace", "--scene", "sphere", option, value, "--json", json.string()});
+    EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
+    const nlohmann::json doc = nlohmann::json::parse(read_file(json));
+    for (const nlohmann::json& rec : doc["records"])
+        if (rec["kind"] == "bvh")
+            return rec;
+    ADD_FAILURE() << "no bvh record with " << option << " " << value;
+    return nlohmann::json{};
+}
+
+// The external batch has no suite build: `option value` is refused in one line naming it.
+void expect_external_batch_refuses(const fs::path& dir, const std::string& option, const std::string& value)
+{
+    auto batch = run_raystack({"bench", "--mesh", (dir / "m.msh").string(), "--rays", (dir / "r.ray").string(), option, value});
+    EXPECT_EQ(batch.exit_code, 2) << batch.err;
+    EXPECT_NE(batch.err.find(option), std::string::npos) << batch.err;
+    EXPECT_EQ(line_count(batch.err), 1) << batch.err;
+}
+
 // --traversal-cost reaches the suite's builds: a dearer node visit makes fewer, larger leaves (the SAH's leaf
 // versus split test, MacDonald and Booth 1990), and the external batch, which has no such build, refuses it.
 TEST(BenchCli, TraversalCostChangesTheSuitesTrees)
 {
     const fs::path dir = test::scratch_dir();
-    auto bvh_of = [&](const char* cost) {
-        const fs::path json = dir / (std::string("cost-") + cost + ".json");
-        auto r = run_raystack({"bench", "--smoke", "--only", "trace", "--scene", "sphere", "--traversal-cost", cost, "--json",
-                               json.string()});
-        EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
-        const nlohmann::json doc = nlohmann::json::parse(read_file(json));
-        for (const nlohmann::json& rec : doc["records"])
-            if (rec["kind"] == "bvh")
-                return rec;
-        ADD_FAILURE() << "no bvh record with --traversal-cost " << cost;
-        return nlohmann::json{};
-    };
-    const nlohmann::json cheap = bvh_of("0.5"), dear = bvh_of("8");
+    const nlohmann::json cheap = sphere_bvh_record(dir, "--traversal-cost", "0.5");
+    const nlohmann::json dear = sphere_bvh_record(dir, "--traversal-cost", "8");
     ASSERT_FALSE(cheap.is_null() || dear.is_null());
     EXPECT_LT(dear["nodes"].get<double>(), cheap["nodes"].get<double>());
     EXPECT_GT(dear["mean_leaf_size"].get<double>(), cheap["mean_leaf_size"].get<double>());
     EXPECT_LT(dear["device_bytes_per_triangle"].get<double>(), cheap["device_bytes_per_triangle"].get<double>());
-
-    auto batch = run_raystack({"bench", "--mesh", (dir / "m.msh").string(), "--rays", (dir / "r.ray").string(),
-                               "--traversal-cost", "2"});
-    EXPECT_EQ(batch.exit_code, 2) << batch.err;
-    EXPECT_NE(batch.err.find("--traversal-cost"), std::string::npos) << batch.err;
-    EXPECT_EQ(line_count(batch.err), 1) << batch.err;
+    expect_external_batch_refuses(dir, "--traversal-cost", "2");
 }
 
 // --wide-node-cost reaches the collapse of the suite's trees into the GPU's 4-wide nodes: a dearer wide node
@@ -196,30 +203,14 @@ TEST(BenchCli, TraversalCostChangesTheSuitesTrees)
 TEST(BenchCli, WideNodeCostChangesTheGpusNodes)
 {
     const fs::path dir = test::scratch_dir();
-    auto bvh_of = [&](const char* cost) {
-        const fs::path json = dir / (std::string("wide-") + cost + ".json");
-        auto r = run_raystack({"bench", "--smoke", "--only", "trace", "--scene", "sphere", "--wide-node-cost", cost, "--json",
-                               json.string()});
-        EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
-        const nlohmann::json doc = nlohmann::json::parse(read_file(json));
-        for (const nlohmann::json& rec : doc["records"])
-            if (rec["kind"] == "bvh")
-                return rec;
-        ADD_FAILURE() << "no bvh record with --wide-node-cost " << cost;
-        return nlohmann::json{};
-    };
-    const nlohmann::json cheap = bvh_of("0.5"), dear = bvh_of("16");
+    const nlohmann::json cheap = sphere_bvh_record(dir, "--wide-node-cost", "0.5");
+    const nlohmann::json dear = sphere_bvh_record(dir, "--wide-node-cost", "16");
     ASSERT_FALSE(cheap.is_null() || dear.is_null());
     EXPECT_EQ(dear["nodes"], cheap["nodes"]); // the same binary tree
     EXPECT_EQ(cheap["wide_node_cost"].get<double>(), 0.5);
     EXPECT_LT(dear["wide_nodes"].get<double>(), cheap["wide_nodes"].get<double>());
     EXPECT_LT(dear["device_bytes_per_triangle"].get<double>(), cheap["device_bytes_per_triangle"].get<double>());
-
-    auto batch = run_raystack({"bench", "--mesh", (dir / "m.msh").string(), "--rays", (dir / "r.ray").string(),
-                               "--wide-node-cost", "2"});
-    EXPECT_EQ(batch.exit_code, 2) << batch.err;
-    EXPECT_NE(batch.err.find("--wide-node-cost"), std::string::npos) << batch.err;
-    EXPECT_EQ(line_count(batch.err), 1) << batch.err;
+    expect_external_batch_refuses(dir, "--wide-node-cost", "2");
 }
 
 } // namespace
