@@ -60,11 +60,11 @@ std::optional<Hit> trace_wide(std::span<const gpu::WideBvhNode> nodes, std::span
                 continue;
             }
         }
-        // As lib/traverse.glsl: a pending child beyond the closest hit (with the slab test's enlargement) is dropped.
+        // As lib/traverse.glsl: a pending child beyond the closest hit is dropped.
         bool popped = false;
         while (size > 0) {
             --size;
-            if (stack_t[size] <= t_max * 1.0000004f) {
+            if (gpu::child_may_hold_closer(stack_t[size], t_max)) {
                 item = stack[size];
                 popped = true;
                 break;

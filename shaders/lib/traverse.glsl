@@ -130,9 +130,7 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
                 inv_dir = safe_inverse(direction);
             }
             --stack_size;
-            // The far bound's enlargement of intersect_child_boxes: a hit at hit.t may lie in a box whose
-            // rounded entry distance is a little beyond it.
-            if (stack_t[stack_size] <= hit.t * 1.0000004) {
+            if (child_may_hold_closer(stack_t[stack_size], hit.t)) {
                 item = stack[stack_size];
                 popped = true;
                 break;

@@ -70,9 +70,12 @@ RS_FN bool intersect_triangle(WatertightRay r, vec3 v0, vec3 v1, vec3 v2, float 
     return true;
 }
 
+// The factor 1 + 2 gamma(3) by which a slab test enlarges its far distance (Ize, "Robust BVH Ray Traversal",
+// JCGT 2(2), 2013), so that rounding never culls a box that the ray touches.
+RS_CONST(float, RS_SLAB_FAR_SCALE, 1.0000004f);
+
 // Slab test against an axis-aligned box. inv_direction is 1 / direction per component (infinities are
-// fine). The far distance is enlarged by 1 + 2 gamma(3) (Ize, "Robust BVH Ray Traversal", JCGT 2(2), 2013)
-// so that rounding never culls a box that the ray touches. Returns the entry distance, or a negative
+// fine); the far distance is enlarged by RS_SLAB_FAR_SCALE. Returns the entry distance, or a negative
 // value when the ray misses the box within (t_min, t_max).
 RS_FN float intersect_box(vec3 origin, vec3 inv_direction, vec3 bounds_min, vec3 bounds_max, float t_min,
                           float t_max)
@@ -82,7 +85,7 @@ RS_FN float intersect_box(vec3 origin, vec3 inv_direction, vec3 bounds_min, vec3
     vec3 t_near = min(t0, t1);
     vec3 t_far = max(t0, t1);
     float enter = max(max(t_near.x, t_near.y), max(t_near.z, t_min));
-    float leave = min(min(t_far.x, t_far.y), min(t_far.z, t_max)) * 1.0000004f;
+    float leave = min(min(t_far.x, t_far.y), min(t_far.z, t_max)) * RS_SLAB_FAR_SCALE;
     return enter <= leave ? enter : -1.0f;
 }
 

@@ -5,6 +5,7 @@
 #ifndef RAYSTACK_SHADERS_SHARED_WIDE_TRAVERSAL_H
 #define RAYSTACK_SHADERS_SHARED_WIDE_TRAVERSAL_H
 
+#include "shared/intersect.h"
 #include "shared/lang.h"
 #include "shared/layout.h"
 
@@ -17,8 +18,7 @@ namespace rs::gpu {
 RS_CONST(float, RS_WIDE_MISS, 3.0e38f);
 
 // intersect_box (shared/intersect.h) for the four children at once, the same arithmetic per component:
-// (bound - origin) * inv_direction per axis, the far distance enlarged by 1 + 2 gamma(3) (Ize, "Robust BVH
-// Ray Traversal", JCGT 2(2), 2013). Returns each child's entry distance, RS_WIDE_MISS where the ray misses
+// (bound - origin) * inv_direction per axis, the far distance enlarged by RS_SLAB_FAR_SCALE. Returns each child's entry distance, RS_WIDE_MISS where the ray misses
 // its box within (t_min, t_max) or the slot is RS_WIDE_EMPTY.
 RS_FN vec4 intersect_child_boxes(vec3 origin, vec3 inv_direction, WideBvhNode node, float t_min, float t_max)
 {
@@ -29,7 +29,7 @@ RS_FN vec4 intersect_child_boxes(vec3 origin, vec3 inv_direction, WideBvhNode no
     vec4 z0 = (node.lo_z - origin.z) * inv_direction.z;
     vec4 z1 = (node.hi_z - origin.z) * inv_direction.z;
     vec4 enter = max(max(min(x0, x1), min(y0, y1)), max(min(z0, z1), vec4(t_min)));
-    vec4 leave = min(min(max(x0, x1), max(y0, y1)), min(max(z0, z1), vec4(t_max))) * 1.0000004f;
+    vec4 leave = min(min(max(x0, x1), max(y0, y1)), min(max(z0, z1), vec4(t_max))) * RS_SLAB_FAR_SCALE;
     vec4 t;
     t.x = enter.x <= leave.x && node.child.x != RS_WIDE_EMPTY ? enter.x : RS_WIDE_MISS;
     t.y = enter.y <= leave.y && node.child.y != RS_WIDE_EMPTY ? enter.y : RS_WIDE_MISS;
@@ -60,6 +60,11 @@ RS_FN void order_children(RS_INOUT(vec4) t, RS_INOUT(uvec4) child)
     order_child_pair(t.y, child.y, t.w, child.w);
     order_child_pair(t.y, child.y, t.z, child.z);
 }
+
+// Whether a child pushed with entry distance t_entry may still hold a hit closer than t_closest, the
+// closest found since: a hit at t_closest may lie in a box whose rounded entry distance is a little beyond
+// it, by the slab test's enlargement.
+RS_FN bool child_may_hold_closer(float t_entry, float t_closest) { return t_entry <= t_closest * RS_SLAB_FAR_SCALE; }
 
 #ifdef __cplusplus
 } // namespace rs::gpu
