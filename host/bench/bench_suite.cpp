@@ -315,7 +315,7 @@ void Suite::bench_scene(const BenchScene& scene)
             const double seconds = wall_seconds([&] {
                 const Bvh bvh = build_bvh(scene.positions, o);
                 const std::uint32_t root = 0;
-                (void)widen_bvh(bvh.nodes, std::span<const std::uint32_t>(&root, 1), wide_cost);
+                (void)widen_bvh(bvh.nodes, std::span<const std::uint32_t>(&root, 1), wide_cost, o.threads);
             });
             if (cpu)
                 cpu->push_back(process_cpu_seconds() - cpu_start);

@@ -5,9 +5,10 @@
 // Nodes are emitted directly in depth-first order: a task stack always pops the first child right after its
 // parent, so the first child lands at parent + 1 and only the second child's index has to be patched into
 // the parent later. This needs no temporary pointer tree and no recursion, so degenerate inputs that give
-// long chains cannot overflow the call stack. Large inputs build their top levels first (binning each large
-// node on all threads) and the subtrees below them on several threads, each into its own array, spliced
-// together afterwards; the tree is the same as a single-threaded build's.
+// long chains cannot overflow the call stack. Large inputs make their primitive records on all threads, build
+// their top levels first (each large node binned, and partitioned in chunks, on all threads) and the subtrees
+// below them on several threads, each into its own array, spliced together afterwards; the tree is the same
+// as a single-threaded build's.
 //
 // What makes it fast (docs/benchmarks.md, "Then make it fast" and "Builder, 2026-12-17 morning", has the
 // measurements): one 32-byte record per primitive, partitioned in place, so every pass streams one array;
@@ -18,22 +19,20 @@
 // tree does not depend on the CPU or the thread count.
 #include "bvh/bvh.h"
 #include "bvh/full_sweep_builder.h"
+#include "bvh/thread_pool.h"
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
-#include <condition_variable>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <limits>
 #include <memory>
-#include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
-#include <system_error>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -58,6 +57,10 @@ constexpr std::uint32_t kNoParent = std::numeric_limits<std::uint32_t>::max();
 constexpr int kMaxBins = 256;
 constexpr std::uint32_t kParallelMin = 1u << 16;    // below this, starting threads costs more than it saves
 constexpr std::uint32_t kParallelBinMin = 1u << 14; // top-level nodes this large are binned by all threads
+// Nodes this large are partitioned in chunks (partition_in_chunks), on all threads where there are several.
+// Chosen by the node's size alone, so that the tree stays the same for any thread count.
+constexpr std::uint32_t kChunkedPartitionMin = 1u << 13;
+constexpr std::uint32_t kMaxChunks = 16;
 
 // Four floats, lane 3 unused (kept 0 in every value that enters arithmetic). SSE2 where available (every
 // x86-64), else plain loops with the same results: min and max follow SSE's rule (the second operand when
@@ -448,7 +451,8 @@ void add_alternating(Bins& even, Bins& odd, const PrimRef* refs, std::uint32_t n
 
 // Partitions refs[begin, end) in place by the bin of each centroid along `axis` (below `bin`: left), and
 // bins each primitive into its side's bins on the way (null: that side is not binned here). Add is
-// Bins::add or add_avx; the AVX copy below differs only in that.
+// Bins::add or add_avx; the AVX copy below differs only in that. (Alternating each side between two sets of
+// bins, as add_alternating does, was measured slower here: docs/benchmarks.md, "Builder on all threads".)
 #define RS_PARTITION_AND_BIN(add)                                                                       \
     auto goes_left = [&](const PrimRef& r) {                                                           \
         alignas(16) std::int32_t b[4];                                                                 \
@@ -492,6 +496,95 @@ std::uint32_t partition_and_bin(PrimRef* refs, std::uint32_t begin, std::uint32_
 }
 #undef RS_PARTITION_AND_BIN
 
+// The chunks a node of n >= kChunkedPartitionMin primitives is partitioned in: at least 4k primitives each.
+std::uint32_t partition_chunks(std::uint32_t n) { return std::clamp(n >> 12, 2u, kMaxChunks); }
+
+// Bins for the chunks of partition_in_chunks, per side, kept from one node to the next.
+struct ChunkBins {
+    std::vector<std::unique_ptr<Bins>> left, right;
+    void reserve(std::uint32_t chunks)
+    {
+        for (auto* sets : {&left, &right})
+            while (sets->size() < chunks)
+                sets->push_back(std::unique_ptr<Bins>(new Bins)); // not value-initialised: cleared as used
+    }
+};
+
+// partition_and_bin for a large node, in a way that runs on several threads: each chunk is partitioned in
+// place and binned into its own bins, then the right-side primitives that lie before the final middle are
+// swapped with the left-side ones after it, in pieces, and the chunks' bins merged (exact, so the same bins
+// as one pass). Which primitives end on which side is partition_and_bin's; their order within a side depends
+// only on n, never on the threads.
+std::uint32_t partition_in_chunks(PrimRef* refs, std::uint32_t begin, std::uint32_t end, const BinMap& map, int axis,
+                                  int bin, Bins* left_bins, const BinMap& left_map, Bins* right_bins,
+                                  const BinMap& right_map, ThreadPool* pool, ChunkBins& chunk_bins)
+{
+    const std::uint32_t n = end - begin;
+    const std::uint32_t chunks = partition_chunks(n);
+    const std::uint32_t step = (n + chunks - 1) / chunks;
+    chunk_bins.reserve(chunks);
+    std::array<std::uint32_t, kMaxChunks> mid{};
+    for_each_index(pool, chunks, [&](std::uint32_t c) {
+        const std::uint32_t b = begin + std::min(n, c * step), e = begin + std::min(n, c * step + step);
+        Bins* l = left_bins ? chunk_bins.left[c].get() : nullptr;
+        Bins* r = right_bins ? chunk_bins.right[c].get() : nullptr;
+        if (l)
+            l->clear(left_map.bins);
+        if (r)
+            r->clear(right_map.bins);
+        mid[c] = partition_and_bin(refs, b, e, map, axis, bin, l, left_map, r, right_map);
+    });
+
+    // Each chunk is [left part][right part]. Misplaced: right parts before the final middle and left parts
+    // after it, as many of one as of the other; the k-th of each are swapped.
+    std::uint32_t middle = begin;
+    for (std::uint32_t c = 0; c < chunks; ++c)
+        middle += mid[c] - (begin + std::min(n, c * step));
+    struct Run {
+        std::uint32_t start, size;
+    };
+    std::array<Run, kMaxChunks> early{}, late{};
+    std::uint32_t early_runs = 0, late_runs = 0;
+    std::uint64_t misplaced = 0;
+    for (std::uint32_t c = 0; c < chunks; ++c) {
+        const std::uint32_t b = begin + std::min(n, c * step), e = begin + std::min(n, c * step + step);
+        if (mid[c] < middle && std::min(e, middle) > mid[c]) {
+            early[early_runs++] = Run{mid[c], std::min(e, middle) - mid[c]};
+            misplaced += early[early_runs - 1].size;
+        }
+        if (mid[c] > middle && mid[c] > std::max(b, middle))
+            late[late_runs++] = Run{std::max(b, middle), mid[c] - std::max(b, middle)};
+    }
+    const std::uint32_t pieces = misplaced >= 4096 ? chunks : 1;
+    for_each_index(pool, pieces, [&](std::uint32_t p) {
+        std::uint64_t from = misplaced * p / pieces, left = misplaced * (p + 1) / pieces - from;
+        if (left == 0)
+            return;
+        std::uint32_t ie = 0, il = 0;
+        std::uint64_t oe = from, ol = from;
+        while (oe >= early[ie].size)
+            oe -= early[ie++].size;
+        while (ol >= late[il].size)
+            ol -= late[il++].size;
+        while (left > 0) {
+            const std::uint64_t k = std::min({std::uint64_t(early[ie].size) - oe, std::uint64_t(late[il].size) - ol, left});
+            std::swap_ranges(refs + early[ie].start + oe, refs + early[ie].start + oe + k, refs + late[il].start + ol);
+            oe += k, ol += k, left -= k;
+            if (oe == early[ie].size)
+                ++ie, oe = 0;
+            if (ol == late[il].size)
+                ++il, ol = 0;
+        }
+    });
+    for (std::uint32_t c = 0; c < chunks; ++c) {
+        if (left_bins)
+            left_bins->merge(*chunk_bins.left[c], left_map.bins);
+        if (right_bins)
+            right_bins->merge(*chunk_bins.right[c], right_map.bins);
+    }
+    return middle;
+}
+
 void bound_range(const PrimRef* refs, Task& t)
 {
     for (std::uint32_t i = t.begin; i < t.end; ++i)
@@ -520,86 +613,6 @@ std::uint32_t levels_needed(std::uint32_t n, std::uint32_t max_leaf)
         return 0;
     return ceil_log2((std::uint64_t{n} + max_leaf - 1) / max_leaf);
 }
-
-// A fixed set of helper threads for one build. run(count, job) calls job(i, worker) for every i in [0, count)
-// on the helpers and the calling thread and returns when all calls are done; worker (< size(), 0 for the
-// caller) names the thread, so that a job can keep scratch memory per thread. Which thread takes which i
-// does not matter to the result.
-class ThreadPool {
-public:
-    explicit ThreadPool(unsigned threads)
-    {
-        try {
-            for (unsigned t = 1; t < threads; ++t)
-                helpers_.emplace_back([this, t] { serve(t); });
-        } catch (const std::system_error&) {
-            // Fewer threads than asked for: the ones running, the caller included, share all the work.
-        }
-    }
-    ~ThreadPool()
-    {
-        {
-            std::lock_guard<std::mutex> lock(mutex_);
-            stop_ = true;
-        }
-        wake_.notify_all();
-        for (std::thread& t : helpers_)
-            t.join();
-    }
-    unsigned size() const { return unsigned(helpers_.size()) + 1; }
-
-    void run(std::uint32_t count, const std::function<void(std::uint32_t, unsigned)>& job)
-    {
-        {
-            std::lock_guard<std::mutex> lock(mutex_);
-            job_ = &job;
-            count_ = count;
-            next_ = 0;
-            working_ = unsigned(helpers_.size());
-            ++generation_;
-        }
-        wake_.notify_all();
-        work(job, count, 0);
-        std::unique_lock<std::mutex> lock(mutex_);
-        done_.wait(lock, [this] { return working_ == 0; });
-        job_ = nullptr;
-    }
-
-private:
-    void work(const std::function<void(std::uint32_t, unsigned)>& job, std::uint32_t count, unsigned worker)
-    {
-        for (std::uint32_t i; (i = next_.fetch_add(1)) < count;)
-            job(i, worker);
-    }
-    void serve(unsigned worker)
-    {
-        std::uint64_t seen = 0;
-        for (;;) {
-            std::unique_lock<std::mutex> lock(mutex_);
-            wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
-            if (stop_)
-                return;
-            seen = generation_;
-            const std::function<void(std::uint32_t, unsigned)>* job = job_;
-            const std::uint32_t count = count_;
-            lock.unlock();
-            work(*job, count, worker);
-            lock.lock();
-            if (--working_ == 0)
-                done_.notify_one();
-        }
-    }
-
-    std::vector<std::thread> helpers_;
-    std::mutex mutex_;
-    std::condition_variable wake_, done_;
-    const std::function<void(std::uint32_t, unsigned)>* job_ = nullptr;
-    std::uint32_t count_ = 0;
-    std::atomic<std::uint32_t> next_{0};
-    unsigned working_ = 0;
-    std::uint64_t generation_ = 0;
-    bool stop_ = false;
-};
 
 struct Settings {
     int bins;
@@ -851,6 +864,7 @@ struct Scratch {
     std::vector<std::unique_ptr<Bins>> slots;
     std::unique_ptr<Bins> odd_bins{new Bins};
     std::vector<std::unique_ptr<Bins>> partial; // bin_node's, one per thread
+    ChunkBins chunk_bins;                       // partition_in_chunks'
     std::vector<Task> stack;
 
     Bins& slot(std::size_t i)
@@ -950,8 +964,12 @@ void build_subtree(PrimRef* refs, const Task& root, const Settings& settings, st
             own.bounds(axis, bin, map.bins, right.bounds, right.centroids);
             // Children binned here: those that will be binned at all, except where their own pass can run
             // on all threads or they are left for later.
+            // A chunked partition bins on all threads; otherwise the children large enough to be binned on all
+            // threads are binned by their own pass.
+            const bool chunked = n >= kChunkedPartitionMin;
             auto bin_here = [&](Task& child, std::uint32_t count) {
-                child.binned = count > kSweepBelow && !(pool && count >= kParallelBinMin) && !(deferred && count <= defer_size);
+                child.binned = count > kSweepBelow && (chunked || !(pool && count >= kParallelBinMin)) &&
+                               !(deferred && count <= defer_size);
                 if (child.binned)
                     child.map = BinMap(child.centroids, bins_for(count, settings.bins));
                 return child.binned;
@@ -962,8 +980,11 @@ void build_subtree(PrimRef* refs, const Task& root, const Settings& settings, st
                 left_bins->clear(left.map.bins);
             if (right_bins)
                 right_bins->clear(right.map.bins);
-            const std::uint32_t mid = partition_and_bin(refs, task.begin, task.end, map, axis, bin, left_bins, left.map,
-                                                        right_bins, right.map);
+            const std::uint32_t mid =
+                chunked ? partition_in_chunks(refs, task.begin, task.end, map, axis, bin, left_bins, left.map, right_bins,
+                                              right.map, pool, scratch.chunk_bins)
+                        : partition_and_bin(refs, task.begin, task.end, map, axis, bin, left_bins, left.map, right_bins,
+                                            right.map);
             left.end = mid;
             right.begin = mid;
         } else {
@@ -1011,7 +1032,7 @@ void build_deferred(PrimRef* refs, const Settings& settings, std::vector<Deferre
 
 // Replaces each placeholder of the top tree by its subtree. Both are depth first and a placeholder is a
 // single node, so splicing the subtrees in place keeps the whole array depth first; only indices shift.
-std::vector<gpu::BvhNode> splice(const std::vector<gpu::BvhNode>& top, std::vector<Deferred>& deferred)
+std::vector<gpu::BvhNode> splice(const std::vector<gpu::BvhNode>& top, std::vector<Deferred>& deferred, ThreadPool& pool)
 {
     std::sort(deferred.begin(), deferred.end(), [](const Deferred& a, const Deferred& b) { return a.node < b.node; });
     std::vector<std::uint32_t> final_index(top.size());
@@ -1025,22 +1046,26 @@ std::vector<gpu::BvhNode> splice(const std::vector<gpu::BvhNode>& top, std::vect
     std::vector<gpu::BvhNode> nodes(top.size() + shift);
     d = 0;
     for (std::uint32_t i = 0; i < top.size(); ++i) {
-        const std::uint32_t base = final_index[i];
         if (d < deferred.size() && deferred[d].node == i) {
-            for (std::size_t k = 0; k < deferred[d].nodes.size(); ++k) {
-                gpu::BvhNode node = deferred[d].nodes[k];
-                if (node.count == 0)
-                    node.first += base;
-                nodes[base + k] = node;
-            }
-            std::vector<gpu::BvhNode>().swap(deferred[d++].nodes);
-        } else {
-            gpu::BvhNode node = top[i];
-            if (node.count == 0) // a leaf (possible with a very large max_leaf_size) keeps its slot offset
-                node.first = final_index[node.first];
-            nodes[base] = node;
+            ++d;
+            continue;
         }
+        gpu::BvhNode node = top[i];
+        if (node.count == 0) // a leaf (possible with a very large max_leaf_size) keeps its slot offset
+            node.first = final_index[node.first];
+        nodes[final_index[i]] = node;
     }
+    pool.run(std::uint32_t(deferred.size()), [&](std::uint32_t k, unsigned) {
+        Deferred& sub = deferred[k];
+        const std::uint32_t base = final_index[sub.node];
+        for (std::size_t j = 0; j < sub.nodes.size(); ++j) {
+            gpu::BvhNode node = sub.nodes[j];
+            if (node.count == 0)
+                node.first += base;
+            nodes[base + j] = node;
+        }
+        std::vector<gpu::BvhNode>().swap(sub.nodes);
+    });
     return nodes;
 }
 
@@ -1086,36 +1111,58 @@ bool finite3(V4 a, V4 b, V4 c)
 template <class BoxOf>
 Bvh build_binned(std::size_t count, BoxOf box_of, const BvhBuildOptions& options)
 {
-    const unsigned all_threads = std::min(std::max(std::thread::hardware_concurrency(), 1u), 16u);
     const Settings settings{std::clamp(options.bins, 2, kMaxBins), std::uint32_t(std::max(options.max_leaf_size, 1)),
                             options.traversal_cost, options.triangle_cost,
-                            options.threads > 0 ? std::min(unsigned(options.threads), 16u) : all_threads,
+                            build_threads(options.threads),
                             std::clamp<std::uint32_t>(options.max_depth, 1u, gpu::RS_BVH_STACK_SIZE)};
 
     // Primitives with a non-finite bound are left out: they cannot be hit (the watertight test yields NaN
-    // or no hit) and their bounds would poison every box above them.
-    std::vector<PrimRef> refs;
-    refs.reserve(count);
+    // or no hit) and their bounds would poison every box above them. The records are made in chunks, on all
+    // threads for large inputs, each chunk compacted in place and the chunks closed up after; the root's
+    // bounds are the union of the chunks' (exact), so the result does not depend on the chunking.
+    std::optional<ThreadPool> threads;
+    if (count >= kParallelMin && settings.threads > 1)
+        threads.emplace(settings.threads);
+    ThreadPool* const pool = threads ? &*threads : nullptr;
+    std::unique_ptr<PrimRef[]> ref_array(new PrimRef[count]); // not value-initialised: every kept slot is written
+    PrimRef* const refs = ref_array.get();
+    const std::uint32_t chunks = pool ? 4 * pool->size() : 1;
+    const std::size_t step = (count + chunks - 1) / chunks;
+    std::vector<Task> chunk_bounds(chunks, Task{Box{}, Box{}, 0, 0, 1, kNoParent});
+    for_each_index(pool, chunks, [&](std::uint32_t c) {
+        Task& bounds = chunk_bounds[c];
+        const std::size_t first = std::min(count, c * step), last = std::min(count, first + step);
+        std::uint32_t kept = 0;
+        for (std::size_t t = first; t < last; ++t) {
+            V4 lo, hi;
+            if (!box_of(t, lo, hi))
+                continue;
+            PrimRef& r = refs[first + kept++];
+            const auto id = std::uint32_t(t);
+            lo.store(r.lo);
+            std::memcpy(&r.lo[3], &id, sizeof(id));
+            hi.store(r.hi);
+            add_to(bounds, r);
+        }
+        bounds.end = kept;
+    });
     Task root{Box{}, Box{}, 0, 0, 1, kNoParent};
-    for (std::size_t t = 0; t < count; ++t) {
-        V4 lo, hi;
-        if (!box_of(t, lo, hi))
-            continue;
-        PrimRef r;
-        const auto id = std::uint32_t(t);
-        lo.store(r.lo);
-        std::memcpy(&r.lo[3], &id, sizeof(id));
-        hi.store(r.hi);
-        add_to(root, r);
-        refs.push_back(r);
+    std::uint32_t kept = 0;
+    for (std::uint32_t c = 0; c < chunks; ++c) {
+        const std::size_t first = std::min(count, c * step);
+        if (kept != first)
+            std::memmove(static_cast<void*>(refs + kept), refs + first, chunk_bounds[c].end * sizeof(PrimRef));
+        kept += chunk_bounds[c].end;
+        root.bounds.grow(chunk_bounds[c].bounds);
+        root.centroids.grow(chunk_bounds[c].centroids);
     }
 
     Bvh bvh;
-    if (refs.empty()) {
+    if (kept == 0) {
         bvh.nodes.push_back(gpu::BvhNode{glm::vec3(0.0f), 0u, glm::vec3(0.0f), 0u});
         return bvh;
     }
-    root.end = std::uint32_t(refs.size());
+    root.end = kept;
     if (1 + levels_needed(root.end, settings.max_leaf) > settings.max_depth)
         throw std::length_error(std::to_string(root.end) + " primitives need a BVH deeper than " +
                                 std::to_string(settings.max_depth) + " levels with leaves of at most " +
@@ -1124,23 +1171,25 @@ Bvh build_binned(std::size_t count, BoxOf box_of, const BvhBuildOptions& options
     // Large inputs: build the top levels here, then the subtrees below them in parallel. Subtrees of at
     // most 1/32 of the input give enough pieces to balance uneven SAH splits across threads.
     const std::uint32_t n = root.end;
-    if (n >= kParallelMin && settings.threads > 1) {
+    if (pool && n >= kParallelMin) {
         std::vector<gpu::BvhNode> top;
         std::vector<Deferred> deferred;
-        ThreadPool pool(settings.threads);
-        std::vector<Scratch> scratch(pool.size()); // per thread; the top levels use the caller's
-        build_subtree(refs.data(), root, settings, top, n / 32, &deferred, &pool, scratch[0]);
-        build_deferred(refs.data(), settings, deferred, pool, scratch);
-        bvh.nodes = splice(top, deferred);
+        std::vector<Scratch> scratch(pool->size()); // per thread; the top levels use the caller's
+        build_subtree(refs, root, settings, top, n / 32, &deferred, pool, scratch[0]);
+        build_deferred(refs, settings, deferred, *pool, scratch);
+        bvh.nodes = splice(top, deferred, *pool);
     } else {
         bvh.nodes.reserve(n);
         Scratch scratch;
-        build_subtree(refs.data(), root, settings, bvh.nodes, 0, nullptr, nullptr, scratch);
+        build_subtree(refs, root, settings, bvh.nodes, 0, nullptr, nullptr, scratch);
     }
 
-    bvh.prim_order.resize(refs.size());
-    for (std::size_t i = 0; i < refs.size(); ++i)
-        bvh.prim_order[i] = refs[i].id();
+    bvh.prim_order.resize(n);
+    const std::uint32_t order_step = (n + chunks - 1) / chunks;
+    for_each_index(pool, chunks, [&](std::uint32_t c) {
+        for (std::uint32_t i = std::min(n, c * order_step); i < std::min(n, c * order_step + order_step); ++i)
+            bvh.prim_order[i] = refs[i].id();
+    });
     return bvh;
 }
 

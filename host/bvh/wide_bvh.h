@@ -31,6 +31,10 @@ struct WideBvh {
 // more than one root, roots[0]'s tree is a top level over instances, whose leaves are never merged.
 // Should the result need a deeper stack than RS_WIDE_BVH_STACK_SIZE, it returns widen_bvh_two_levels instead.
 // The binary placeholder of an empty tree (one node with count 0) becomes a node without children.
+// threads: how many to share the work out to (build_threads, thread_pool.h; 0: all hardware threads). The
+// result is the same for any count. A single tree of 2^14 binary nodes or more, laid out depth-first as
+// bvh.h says, is costed and collapsed in disjoint subtrees on that many threads; smaller trees, and several
+// roots, stay on the calling thread.
 // Throws std::length_error for a leaf of more than RS_WIDE_LEAF_MAX_COUNT primitives or one past primitive
 // 2^27 (the fields of a leaf's child word), naming the leaf; std::out_of_range for a root past the nodes.
 //
@@ -41,7 +45,7 @@ struct WideBvh {
 inline constexpr float wide_node_cost = 4.0f;
 
 WideBvh widen_bvh(std::span<const gpu::BvhNode> nodes, std::span<const std::uint32_t> roots,
-                  float wide_node_cost = rs::wide_node_cost);
+                  float wide_node_cost = rs::wide_node_cost, int threads = 0);
 
 // The collapse whose stack need shared/layout.h bounds: every wide node takes exactly two binary levels
 // (an inner child is replaced by its two children, a leaf stays), and no leaf is merged. Throws

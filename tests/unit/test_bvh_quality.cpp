@@ -261,10 +261,18 @@ TEST(BvhQuality, FullSweepKeepsTheContract)
 
 TEST(BvhQuality, MultiThreadedBuildIsTheSingleThreadedTree)
 {
-    // Large enough for the parallel paths: binning of the top nodes on all threads and subtrees in parallel.
+    // Large enough for the parallel paths: primitive records made in chunks, the top nodes partitioned in
+    // chunks and binned on all threads, subtrees in parallel. `holes` leaves out non-finite triangles
+    // unevenly (scattered, and one run of 20000 inside one chunk), so that the chunks of records are closed
+    // up by different amounts.
     const bench::BenchScene city = bench::generate_scene(bench::Generator::box_city, 150000, 2);
     const Soup soup = random_soup(150000, 13);
-    for (const Soup* input : {&city.positions, &soup}) {
+    Soup holes = random_soup(150000, 17);
+    for (std::size_t t = 7; t < holes.size() / 3; t += 101)
+        holes[3 * t + 2].z = std::numeric_limits<float>::quiet_NaN();
+    for (std::size_t t = 30000; t < 50000; ++t)
+        holes[3 * t].x = std::numeric_limits<float>::infinity();
+    for (const Soup* input : {&city.positions, &soup, static_cast<const Soup*>(&holes)}) {
         BvhBuildOptions one;
         one.threads = 1;
         const Bvh reference = build_bvh(*input, one);
@@ -274,6 +282,7 @@ TEST(BvhQuality, MultiThreadedBuildIsTheSingleThreadedTree)
             BvhBuildOptions o;
             o.threads = threads;
             const Bvh bvh = build_bvh(*input, o);
+            expect_valid(bvh, *input, 8, gpu::RS_BVH_STACK_SIZE);
             ASSERT_EQ(bvh.nodes.size(), reference.nodes.size());
             EXPECT_EQ(std::memcmp(bvh.nodes.data(), reference.nodes.data(), bvh.nodes.size() * sizeof(gpu::BvhNode)), 0);
             EXPECT_EQ(bvh.prim_order, reference.prim_order);

@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <map>
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "bench/bench_scenes.h"
@@ -23,6 +25,10 @@ namespace {
 const std::uint32_t kRoot = 0;
 
 WideBvh widen_one(const Bvh& bvh) { return widen_bvh(bvh.nodes, std::span<const std::uint32_t>(&kRoot, 1)); }
+WideBvh one_thread_collapse(const Bvh& bvh)
+{
+    return widen_bvh(bvh.nodes, std::span<const std::uint32_t>(&kRoot, 1), wide_node_cost, 1);
+}
 
 bool is_leaf_word(std::uint32_t word) { return word != gpu::RS_WIDE_EMPTY && (word & gpu::RS_WIDE_LEAF) != 0; }
 std::uint32_t leaf_first(std::uint32_t word) { return word & gpu::RS_WIDE_LEAF_FIRST_MASK; }
@@ -249,6 +255,68 @@ TEST(WideBvh, LeavesOverTheWordsFieldsAreRefused)
     EXPECT_THROW(widen_bvh(far, std::span<const std::uint32_t>(&kRoot, 1)), std::length_error);
     std::vector<gpu::BvhNode> last{{glm::vec3(0.0f), gpu::RS_WIDE_LEAF_FIRST_MASK, glm::vec3(1.0f), 1u}};
     EXPECT_NO_THROW(widen_bvh(last, std::span<const std::uint32_t>(&kRoot, 1)));
+}
+
+// The collapse of a tree large enough to be shared out to threads (wide_bvh.h) is the one-thread collapse,
+// byte for byte: the GPU's trees do not depend on the machine.
+void expect_same_for_any_thread_count(std::span<const gpu::BvhNode> nodes)
+{
+    const WideBvh one = widen_bvh(nodes, std::span<const std::uint32_t>(&kRoot, 1), wide_node_cost, 1);
+    ASSERT_FALSE(one.nodes.empty());
+    for (const int threads : {2, 3, 8, 0}) {
+        SCOPED_TRACE("threads " + std::to_string(threads));
+        const WideBvh many = widen_bvh(nodes, std::span<const std::uint32_t>(&kRoot, 1), wide_node_cost, threads);
+        EXPECT_EQ(many.roots, one.roots);
+        EXPECT_EQ(many.stack_need, one.stack_need);
+        ASSERT_EQ(many.nodes.size(), one.nodes.size());
+        EXPECT_EQ(std::memcmp(many.nodes.data(), one.nodes.data(), one.nodes.size() * sizeof(gpu::WideBvhNode)), 0);
+    }
+}
+
+TEST(WideBvh, SameForAnyThreadCount)
+{
+    for (const bench::Generator g : {bench::Generator::displaced_sphere, bench::Generator::random_triangles, bench::Generator::box_city}) {
+        SCOPED_TRACE(bench::generator_name(g));
+        const bench::BenchScene scene = bench::generate_scene(g, 200000, 3);
+        const Bvh bvh = build_bvh(scene.positions);
+        ASSERT_GT(bvh.nodes.size(), std::size_t(1) << 16); // well over the parallel collapse's 2^14 nodes
+        expect_same_for_any_thread_count(bvh.nodes);
+        const WideBvh one = one_thread_collapse(bvh);
+        EXPECT_EQ(walk(one.nodes, 0).max_pushes, one.stack_need);
+    }
+}
+
+// A large tree that is not laid out depth-first (a node's right child in another node's subtree, so that
+// one subtree is reached twice) is collapsed as on one thread: shared once, whichever part of the tree.
+TEST(WideBvh, SameForAnyThreadCountOffTheDepthFirstLayout)
+{
+    const bench::BenchScene scene = bench::generate_scene(bench::Generator::displaced_sphere, 200000, 5);
+    const Bvh bvh = build_bvh(scene.positions);
+    const auto inner = [&](std::size_t i) { return bvh.nodes[i].count == 0; };
+    {
+        SCOPED_TRACE("near the root");
+        std::vector<gpu::BvhNode> nodes = bvh.nodes;
+        ASSERT_TRUE(inner(0) && inner(1));
+        nodes[1].first = nodes[0].first;
+        expect_same_for_any_thread_count(nodes);
+    }
+    {
+        SCOPED_TRACE("deep in the tree");
+        // A subtree of a few hundred nodes, far below the pieces the threads take, so that the shared one
+        // is a wide node of its own rather than a merged leaf.
+        const auto subtree_nodes = [&](std::size_t i) {
+            std::size_t last = i;
+            while (inner(last))
+                last = bvh.nodes[last].first;
+            return last + 1 - i;
+        };
+        std::vector<gpu::BvhNode> nodes = bvh.nodes;
+        std::size_t x = nodes.size() / 2;
+        while (!(inner(x) && inner(x + 1) && subtree_nodes(x) >= 256 && subtree_nodes(x) <= nodes.size() / 64))
+            ++x;
+        nodes[x + 1].first = nodes[x].first;
+        expect_same_for_any_thread_count(nodes);
+    }
 }
 
 // device_bvh renumbers each instance's BLAS root into the wide array: the leaves under it are exactly the
