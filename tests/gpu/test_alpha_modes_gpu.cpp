@@ -15,6 +15,7 @@
 #include "render/renderer.h"
 #include "scene/gltf_textures.h"
 #include "shared/random.h"
+#include "support/quad_render_check.h"
 #include "support/test_scenes.h"
 
 namespace rs {
@@ -68,21 +69,6 @@ Light directional(glm::vec3 direction)
     l.direction = glm::normalize(direction);
     l.intensity = 1.0f;
     return l;
-}
-
-// Seen from (0, 0, 3) along -z, the image's half height covering 1.2 m at z = 0.
-Camera front_camera()
-{
-    Camera c;
-    c.camera_to_world[3] = glm::vec4(0, 0, 3, 1);
-    c.yfov = 2.0f * std::atan(1.2f / 3.0f);
-    return c;
-}
-
-// Where the centre ray of pixel (x, y) of a size x size image meets z = 0.
-glm::vec2 on_plane(std::uint32_t x, std::uint32_t y, std::uint32_t size)
-{
-    return 1.2f * glm::vec2(2.0f * (float(x) + 0.5f) / float(size) - 1.0f, 1.0f - 2.0f * (float(y) + 0.5f) / float(size));
 }
 
 // A background quad (material 0, at z = background_z) and a MASK material 1: alpha factor 0.9, the mask as
@@ -147,7 +133,7 @@ TEST(AlphaModesGpu, MaskedQuadShowsTheBackgroundWhereTheMaskIsBelowTheCutoff)
     }
     test::add_mesh(scene, quad);
     scene.lights.push_back(directional({0, 0, -1}));
-    scene.camera = front_camera();
+    scene.camera = test::quad_camera();
 
     const std::uint32_t size = 64;
     Rendered r = render(context, scene, size, 1, true);
@@ -155,7 +141,7 @@ TEST(AlphaModesGpu, MaskedQuadShowsTheBackgroundWhereTheMaskIsBelowTheCutoff)
     std::size_t checked = 0, covered = 0, failed = 0;
     for (std::uint32_t y = 0; y < size; ++y)
         for (std::uint32_t x = 0; x < size; ++x) {
-            glm::vec2 p = on_plane(x, y, size);
+            glm::vec2 p = test::quad_plane_point(x, y, size);
             if (std::abs(p.x) > 0.97f || std::abs(p.y) > 0.97f)
                 continue;
             glm::vec3 st = transform * glm::vec3((p.x + 1.0f) / 2.0f, (1.0f - p.y) / 2.0f, 1.0f);
@@ -189,7 +175,7 @@ TEST(AlphaModesGpu, ShadowRaysPassWhereTheMaskIsBelowTheCutoff)
     test::add_mesh(scene, occluder);
     // Towards the light: (1, 0, 0.5), so the shadow ray from (x, y, 0) crosses z = 1 at (x + 2, y).
     scene.lights.push_back(directional({-1, 0, -0.5f}));
-    scene.camera = front_camera();
+    scene.camera = test::quad_camera();
 
     const std::uint32_t size = 48;
     Rendered r = render(context, scene, size, 1, true);
@@ -197,7 +183,7 @@ TEST(AlphaModesGpu, ShadowRaysPassWhereTheMaskIsBelowTheCutoff)
     std::size_t checked = 0, shadowed = 0, failed = 0;
     for (std::uint32_t y = 0; y < size; ++y)
         for (std::uint32_t x = 0; x < size; ++x) {
-            glm::vec2 p = on_plane(x, y, size);
+            glm::vec2 p = test::quad_plane_point(x, y, size);
             glm::vec2 q(p.x + 2.0f, p.y);
             if (q.x < 1.03f || q.x > 2.97f || std::abs(q.y) > 1.47f)
                 continue;
@@ -230,7 +216,7 @@ TEST(AlphaModesGpu, BlendCoverageIsAlphaOverSamples)
     test::add_mesh(scene, test::quad_mesh({-3, -3, -0.5f}, {6, 0, 0}, {0, 6, 0}, 0));
     test::add_mesh(scene, test::quad_mesh({-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, 1));
     scene.lights.push_back(directional({0, 0, -1}));
-    scene.camera = front_camera();
+    scene.camera = test::quad_camera();
 
     const std::uint32_t size = 16, spp = 64;
     Rendered r = render(context, scene, size, spp, false);
@@ -240,7 +226,7 @@ TEST(AlphaModesGpu, BlendCoverageIsAlphaOverSamples)
     std::size_t n = 0;
     for (std::uint32_t y = 0; y < size; ++y)
         for (std::uint32_t x = 0; x < size; ++x) {
-            glm::vec2 p = on_plane(x, y, size);
+            glm::vec2 p = test::quad_plane_point(x, y, size);
             if (std::abs(p.x) > 0.85f || std::abs(p.y) > 0.85f) // whole pixels inside the quad
                 continue;
             red += r.gpu.at(x, y).r;
@@ -265,7 +251,7 @@ TEST(AlphaModesGpu, SingleSidedBackFacesAreCulledDoubleSidedOnesLit)
         test::add_mesh(scene, test::quad_mesh({-3, -3, -0.5f}, {6, 0, 0}, {0, 6, 0}, 0));
         test::add_mesh(scene, test::quad_mesh({-1, -1, 0}, {0, 2, 0}, {2, 0, 0}, 1)); // faces -z: away from the camera
         scene.lights.push_back(directional({0, 0, -1}));
-        scene.camera = front_camera();
+        scene.camera = test::quad_camera();
         Rendered r = render(context, scene, 16, 1, true);
         glm::vec3 c = r.gpu.at(8, 8);
         if (double_sided) {

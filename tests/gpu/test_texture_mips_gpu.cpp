@@ -11,6 +11,7 @@
 #include "gpu/vulkan_context.h"
 #include "packed/packed_scene.h"
 #include "render/renderer.h"
+#include "support/quad_render_check.h"
 #include "support/test_scenes.h"
 #include "support/texture_lookup.h"
 
@@ -89,20 +90,6 @@ Renders render_both(VulkanContext& context, glm::vec3 corner, glm::vec3 u, glm::
             render(context, textured_quad(false, corner, u, v, uv, light, camera), size)};
 }
 
-// Where the centre ray of pixel (x, y) of a size x size image from front_camera() meets z = 0.
-glm::vec2 on_plane(std::uint32_t x, std::uint32_t y, std::uint32_t size)
-{
-    return 1.2f * glm::vec2(2.0f * (x + 0.5f) / size - 1.0f, 1.0f - 2.0f * (y + 0.5f) / size);
-}
-
-Camera front_camera()
-{
-    Camera c;
-    c.camera_to_world[3] = glm::vec4(0, 0, 3, 1);
-    c.yfov = 2.0f * std::atan(1.2f / 3.0f);
-    return c;
-}
-
 bool close(glm::vec3 got, glm::vec3 expected, float tolerance)
 {
     for (int k = 0; k < 3; ++k)
@@ -117,12 +104,12 @@ TEST(TextureMipsGpu, DistantCheckerAveragesToItsMean)
     // 16 repeats over the quad: 1024 texels across about 27 pixels, about 38 texels a pixel.
     auto uv = [](glm::vec3 p) { return glm::vec2(p.x + 1.0f, 1.0f - p.y) * 8.0f; };
     const std::uint32_t size = 32;
-    auto [textured, white] = render_both(context, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, uv, {0, 0, -1}, front_camera(), size);
+    auto [textured, white] = render_both(context, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, uv, {0, 0, -1}, test::quad_camera(), size);
     const glm::vec3 mean = checker_mean();
     std::size_t checked = 0, failed = 0;
     for (std::uint32_t y = 0; y < size; ++y)
         for (std::uint32_t x = 0; x < size; ++x) {
-            glm::vec2 p = on_plane(x, y, size);
+            glm::vec2 p = test::quad_plane_point(x, y, size);
             if (std::abs(p.x) > 0.93f || std::abs(p.y) > 0.93f)
                 continue;
             glm::vec3 expected = white.at(x, y) * mean;
@@ -144,7 +131,7 @@ TEST(TextureMipsGpu, CheckerFloorAtGrazingAnglesAveragesWhereTheConeCoversTexels
     auto uv = [](glm::vec3 p) { return glm::vec2(p.x, p.z) * 0.5f; };
     const glm::vec3 corner(-30, -1, 2), u(0, 0, -62), v(60, 0, 0); // u x v faces +y
     const std::uint32_t size = 48;
-    Camera camera = front_camera();
+    Camera camera = test::quad_camera();
     auto [textured, white] = render_both(context, corner, u, v, uv, {0, -1, 0}, camera, size);
     const glm::vec3 mean = checker_mean();
     const float tan_half = 1.2f / 3.0f;
@@ -180,13 +167,13 @@ TEST(TextureMipsGpu, MagnifiedCheckerIsLevelZeroBilinear)
     // 16 texels across about 27 pixels: magnified, level 0.
     auto uv = [](glm::vec3 p) { return glm::vec2(p.x + 1.0f, 1.0f - p.y) * 0.125f; };
     const std::uint32_t size = 32;
-    auto [textured, white] = render_both(context, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, uv, {0, 0, -1}, front_camera(), size);
+    auto [textured, white] = render_both(context, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, uv, {0, 0, -1}, test::quad_camera(), size);
     const Texture t = checker();
     std::size_t checked = 0, failed = 0;
     double away_from_mean = 0.0;
     for (std::uint32_t y = 0; y < size; ++y)
         for (std::uint32_t x = 0; x < size; ++x) {
-            glm::vec2 p = on_plane(x, y, size);
+            glm::vec2 p = test::quad_plane_point(x, y, size);
             if (std::abs(p.x) > 0.93f || std::abs(p.y) > 0.93f)
                 continue;
             glm::vec3 lookup = test::texture_lookup(t, glm::vec2(p.x + 1.0f, 1.0f - p.y) * 0.125f);

@@ -37,8 +37,17 @@ inline Mesh textured_quad_mesh(std::uint32_t texcoord)
     return mesh;
 }
 
-// The camera at (0, 0, 3) looking down -z whose half image height covers 1.2 m at the quad, and a directional
-// light of intensity 1 shining along `light_direction`.
+// The camera at (0, 0, 3) looking down -z whose half image height covers 1.2 m at the quad's plane z = 0
+// (quad_plane_point below).
+inline Camera quad_camera()
+{
+    Camera camera;
+    camera.camera_to_world[3] = glm::vec4(0, 0, 3, 1);
+    camera.yfov = 2.0f * std::atan(1.2f / 3.0f);
+    return camera;
+}
+
+// quad_camera, and a directional light of intensity 1 shining along `light_direction`.
 inline void add_quad_light_and_camera(Scene& scene, glm::vec3 light_direction)
 {
     Light light;
@@ -46,10 +55,7 @@ inline void add_quad_light_and_camera(Scene& scene, glm::vec3 light_direction)
     light.direction = light_direction;
     light.intensity = 1.0f;
     scene.lights.push_back(light);
-    Camera camera;
-    camera.camera_to_world[3] = glm::vec4(0, 0, 3, 1);
-    camera.yfov = 2.0f * std::atan(1.2f / 3.0f);
-    scene.camera = camera;
+    scene.camera = quad_camera();
 }
 
 // One sample per pixel of `integrator` on the GPU. The buffer texture path unless told otherwise: these
@@ -63,8 +69,8 @@ inline Image render_once(const VulkanContext& context, const PackedScene& packed
     return renderer.mean();
 }
 
-// Where the centre ray of pixel (x, y) of a size x size image meets the quad's plane z = 0: 1.2 times the
-// pixel centre's NDC (the camera's half height there, aspect 1).
+// Where the centre ray of pixel (x, y) of a size x size image from quad_camera meets the quad's plane z = 0:
+// 1.2 times the pixel centre's NDC (the camera's half height there, aspect 1).
 inline glm::vec2 quad_plane_point(std::uint32_t x, std::uint32_t y, std::uint32_t size)
 {
     return 1.2f * glm::vec2(2.0f * (float(x) + 0.5f) / float(size) - 1.0f, 1.0f - 2.0f * (float(y) + 0.5f) / float(size));
