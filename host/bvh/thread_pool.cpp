@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <system_error>
+#include <utility>
 
 namespace rs {
 
@@ -39,6 +40,7 @@ void ThreadPool::run(std::uint32_t count, const std::function<void(std::uint32_t
         job_ = &job;
         count_ = count;
         next_ = 0;
+        failure_ = nullptr;
         working_ = unsigned(helpers_.size());
         ++generation_;
     }
@@ -47,12 +49,21 @@ void ThreadPool::run(std::uint32_t count, const std::function<void(std::uint32_t
     std::unique_lock<std::mutex> lock(mutex_);
     done_.wait(lock, [this] { return working_ == 0; });
     job_ = nullptr;
+    if (failure_)
+        std::rethrow_exception(std::exchange(failure_, nullptr));
 }
 
 void ThreadPool::work(const std::function<void(std::uint32_t, unsigned)>& job, std::uint32_t count, unsigned worker)
 {
-    for (std::uint32_t i; (i = next_.fetch_add(1)) < count;)
-        job(i, worker);
+    try {
+        for (std::uint32_t i; (i = next_.fetch_add(1)) < count;)
+            job(i, worker);
+    } catch (...) {
+        next_ = count; // no further indices: the run is failing
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!failure_)
+            failure_ = std::current_exception();
+    }
 }
 
 void ThreadPool::serve(unsigned worker)

@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <exception>
 #include <cstdint>
 #include <functional>
 #include <mutex>
@@ -17,7 +18,10 @@ unsigned build_threads(int requested);
 // A fixed set of helper threads. run(count, job) calls job(i, worker) for every i in [0, count) on the
 // helpers and the calling thread and returns when all calls are done; worker (< size(), 0 for the caller)
 // names the thread, so that a job can keep scratch memory per thread. Which thread takes which i must not
-// matter to the result: the builders' trees are the same for any thread count.
+// matter to the result: the builders' trees are the same for any thread count. A job may throw: the first
+// exception (on any thread) stops the handing out of further indices, and run() rethrows it on the calling
+// thread once the calls already started have returned, so that out of memory inside a parallel build
+// reaches the caller's error handling instead of ending the process (std::terminate).
 class ThreadPool {
 public:
     explicit ThreadPool(unsigned threads);
@@ -38,6 +42,7 @@ private:
     const std::function<void(std::uint32_t, unsigned)>* job_ = nullptr;
     std::uint32_t count_ = 0;
     std::atomic<std::uint32_t> next_{0};
+    std::exception_ptr failure_; // the first exception a job threw in this run (under mutex_)
     unsigned working_ = 0;
     std::uint64_t generation_ = 0;
     bool stop_ = false;

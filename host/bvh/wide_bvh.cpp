@@ -79,8 +79,8 @@ public:
         std::sort(cuts.begin(), cuts.end(), [](const NodeRange& a, const NodeRange& b) {
             return a.end - a.begin > b.end - b.begin || (a.end - a.begin == b.end - b.begin && a.begin < b.begin);
         });
-        // A thread of the pool must not throw (thread_pool.h): out of memory, the caller's serial pass
-        // raises it.
+        // Any failure (a refused leaf, out of memory) sends the caller to the serial pass, which raises it
+        // with the message it would have had without threads.
         std::atomic<bool> done{true};
         for_each_index(pool, std::uint32_t(cuts.size()), [&](std::uint32_t k) {
             try {
@@ -429,8 +429,8 @@ WideBvh widen_with(std::span<const gpu::BvhNode> nodes, std::span<const std::uin
 // the top wide nodes are made in order with a placeholder for each small subtree (Collapser::defer), the
 // subtrees are collapsed on their own, and the arrays are spliced so that each subtree's nodes stand where
 // its placeholder did, their indices offset. Every collapse is a depth-first preorder, so the result is
-// widen_with's node for node. Nullopt where a leaf is refused (or memory runs out on a thread of the pool,
-// which must not throw), so that widen_with throws what it would have thrown, naming the same leaf.
+// widen_with's node for node. Nullopt where a leaf is refused or memory runs out, so that the caller's
+// serial widen_with throws what it would have thrown, naming the same leaf.
 std::optional<WideBvh> widen_split(std::span<const gpu::BvhNode> nodes, std::uint32_t root, const SahCollapse& sah,
                                    std::uint32_t max_primitives, ThreadPool* pool)
 {
