@@ -64,7 +64,8 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
         }
         throughput *= medium_transmittance(media.absorption, hit.t);
         Surface s = surface_at(hit, direction);
-        s.cone_width += pixel_spread_angle() * travelled; // mip levels (docs/textures.md)
+        if (rs_textures)
+            s.cone_width += pixel_spread_angle() * travelled; // mip levels (docs/textures.md)
         travelled += hit.t;
         Surface unmapped = s;
         Material m = material_at(s); // textures applied
@@ -81,6 +82,12 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
 
         apply_checker(m, s);
         Bsdf b = make_bsdf(m, s.front_face);
+        // What the scene cannot have, folded to constants (lib/scene_features.glsl), so that lavapipe does
+        // not run the code it removes.
+        if (!rs_clearcoat)
+            b.clearcoat = 0.0;
+        if (!rs_non_lambert)
+            b.is_lambert = true;
         if (bsdf_is_black(b))
             break;
         ScatterPoint p;

@@ -4,6 +4,7 @@
 #define RAYSTACK_LIB_EMITTERS_GLSL
 
 #include "lib/bindings.glsl"
+#include "lib/scene_features.glsl"
 #include "shared/sampling.h"
 
 struct EmitterSample {
@@ -41,7 +42,7 @@ vec3 sample_triangle_barycentric(vec2 u)
 // A point uniform by area on a primitive of any kind (shared/layout.h), and its front-face unit normal.
 void sample_primitive_point(Triangle prim, vec2 u, out vec3 position, out vec3 normal)
 {
-    uint kind = prim.flags & RS_PRIMITIVE_KIND_MASK;
+    uint kind = rs_analytic ? prim.flags & RS_PRIMITIVE_KIND_MASK : RS_PRIMITIVE_TRIANGLE;
     if (kind == RS_PRIMITIVE_SPHERE) {
         normal = sample_uniform_sphere(u);
         position = prim.v0 + prim.v1.x * normal;

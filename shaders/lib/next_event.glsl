@@ -79,7 +79,8 @@ vec3 next_event_emitters(ScatterPoint p, Bsdf b, inout uint rng, inout uint rays
         cos_light = abs(cos_light);
     if (!(cos_light > 0.0))
         return vec3(0.0);
-    vec3 f = bsdf_eval(b, p.wo, to_local(p.frame, l));
+    float bsdf_density;
+    vec3 f = bsdf_eval_pdf(b, p.wo, to_local(p.frame, l), bsdf_density);
     if (all(equal(f, vec3(0.0))))
         return vec3(0.0);
     // Both ends moved off their surfaces, so that the segment can hit neither the point's surface nor the light.
@@ -92,7 +93,7 @@ vec3 next_event_emitters(ScatterPoint p, Bsdf b, inout uint rng, inout uint rays
         return vec3(0.0);
     float light_pdf = e.pdf_area * d2 / cos_light;
     float mis_light_pdf = emitter_pdf_area(e.radiance) * d2 / cos_light;
-    float w = power_heuristic(mis_light_pdf, bsdf_pdf(b, p.wo, to_local(p.frame, l)));
+    float w = power_heuristic(mis_light_pdf, bsdf_density);
     return f * e.radiance * shadow_transmittance(p, l, distance) * (w / light_pdf);
 }
 
@@ -107,13 +108,14 @@ vec3 next_event_environment(ScatterPoint p, Bsdf b, inout uint rng, inout uint r
     if (!(light_pdf > 0.0) || all(equal(radiance, vec3(0.0))))
         return vec3(0.0);
     vec3 wi = to_local(p.frame, l);
-    vec3 f = bsdf_eval(b, p.wo, wi);
+    float bsdf_density;
+    vec3 f = bsdf_eval_pdf(b, p.wo, wi, bsdf_density);
     if (all(equal(f, vec3(0.0))))
         return vec3(0.0);
     ++rays;
     if (trace_any(scatter_origin(p, l), l, 0.0, 1.0 / 0.0))
         return vec3(0.0);
-    float w = power_heuristic(light_pdf, bsdf_pdf(b, p.wo, wi));
+    float w = power_heuristic(light_pdf, bsdf_density);
     return f * radiance * shadow_transmittance(p, l, 1.0 / 0.0) * (w / light_pdf);
 }
 

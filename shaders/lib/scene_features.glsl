@@ -8,11 +8,17 @@
 
 #include "shared/layout.h"
 
+// The traversal's (lib/traverse.glsl), which the integrators' stages use too.
+layout(constant_id = RS_SPEC_TWO_LEVEL) const bool rs_two_level = true;
+layout(constant_id = RS_SPEC_HIT_FILTER) const bool rs_hit_filter = true;
+layout(constant_id = RS_SPEC_ANALYTIC) const bool rs_analytic = true;
+// The integrators' stages.
 layout(constant_id = RS_SPEC_TEXTURES) const bool rs_textures = true;
 layout(constant_id = RS_SPEC_CLEARCOAT) const bool rs_clearcoat = true;
 layout(constant_id = RS_SPEC_VOLUMES) const bool rs_volumes = true;
 layout(constant_id = RS_SPEC_ENVIRONMENT_MAP) const bool rs_environment_map = true;
 layout(constant_id = RS_SPEC_EMITTERS) const bool rs_emitters = true;
 layout(constant_id = RS_SPEC_PUNCTUAL) const bool rs_punctual = true;
+layout(constant_id = RS_SPEC_NON_LAMBERT) const bool rs_non_lambert = true;
 
 #endif

@@ -2,6 +2,7 @@
 #ifndef RAYSTACK_LIB_SURFACE_GLSL
 #define RAYSTACK_LIB_SURFACE_GLSL
 
+#include "lib/scene_features.glsl"
 #include "lib/traverse.glsl"
 #include "shared/tangent_encoding.h"
 
@@ -39,7 +40,7 @@ Surface surface_at(Hit hit, vec3 direction)
     surface_point(tri, hit.bary, s.position, ng);
     vec3 ns = ng;
     s.tangent = vec4(0.0);
-    if (hit.instance != 0u) {
+    if (rs_two_level && hit.instance != 0u) {
         // An instanced mesh's primitive is in its object space (docs/instancing.md): positions by the
         // placement, normals by its inverse transpose.
         s.position = instance_point_to_world(hit.instance, s.position);
@@ -49,8 +50,14 @@ Surface surface_at(Hit hit, vec3 direction)
     if ((tri.flags & RS_TRIANGLE_HAS_NORMALS) != 0u) {
         TriangleShading sh = load_shading(hit.triangle);
         vec3 n0 = sh.n0.xyz, n1 = sh.n1.xyz, n2 = sh.n2.xyz;
-        vec4 t0 = decode_tangent(sh.n0.w), t1 = decode_tangent(sh.n1.w), t2 = decode_tangent(sh.n2.w);
-        if (hit.instance != 0u) {
+        // Tangents serve normal textures only.
+        vec4 t0 = vec4(0.0), t1 = vec4(0.0), t2 = vec4(0.0);
+        if (rs_textures) {
+            t0 = decode_tangent(sh.n0.w);
+            t1 = decode_tangent(sh.n1.w);
+            t2 = decode_tangent(sh.n2.w);
+        }
+        if (rs_two_level && hit.instance != 0u) {
             // Vertex by vertex, each renormalised, before interpolating: the placed mesh's vertex normals and
             // tangents are the unit transformed ones (flatten(), host/scene/scene.cpp). Interpolating in
             // object space and transforming the result weights the vertices differently under a non-uniform
@@ -91,10 +98,10 @@ Surface surface_at(Hit hit, vec3 direction)
     s.material = tri.material;
     s.primitive = hit.triangle;
     s.instance = hit.instance;
-    s.cone_width = pixel_spread_angle() * hit.t;
+    s.cone_width = rs_textures ? pixel_spread_angle() * hit.t : 0.0; // for mip levels only
     s.cone_cosine = abs(dot(ng, direction));
     s.texcoords = vec4(0.0);
-    if ((tri.flags & RS_PRIMITIVE_KIND_MASK) == RS_PRIMITIVE_TRIANGLE) {
+    if (rs_textures && (tri.flags & RS_PRIMITIVE_KIND_MASK) == RS_PRIMITIVE_TRIANGLE) {
         TriangleTexcoords tc = load_texcoords(hit.triangle);
         s.texcoords = tc.t0 * hit.bary.x + tc.t1 * hit.bary.y + tc.t2 * hit.bary.z;
     }

@@ -10,13 +10,10 @@
 #include "lib/bindings.glsl"
 #include "lib/hit_filter.glsl"
 #include "lib/instances.glsl"
+#include "lib/scene_features.glsl"
 #include "shared/intersect_shapes.h"
 #include "shared/wide_traversal.h"
 
-// True unless the host says the scene has no such thing; the defaults are right for every scene.
-layout(constant_id = RS_SPEC_TWO_LEVEL) const bool rs_two_level = true;
-layout(constant_id = RS_SPEC_HIT_FILTER) const bool rs_hit_filter = true;
-layout(constant_id = RS_SPEC_ANALYTIC) const bool rs_analytic = true;
 
 struct Hit {
     float t;

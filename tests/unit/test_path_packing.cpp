@@ -120,19 +120,32 @@ TEST(PathKernel, SpecializationKeepsOnlyTheStagesTheSceneUses)
     };
     auto stages = [](const PackedScene& p) {
         std::vector<std::uint32_t> v = integrator_specialization(p);
-        return std::vector<std::uint32_t>(v.begin() + gpu::RS_SPEC_TEXTURES, v.begin() + gpu::RS_SPEC_PUNCTUAL + 1);
+        return std::vector<std::uint32_t>(v.begin() + gpu::RS_SPEC_TEXTURES, v.begin() + gpu::RS_SPEC_NON_LAMBERT + 1);
     };
-    //                                 textures clearcoat volumes env-map emitters punctual
+    //                                 textures clearcoat volumes env-map emitters punctual non-Lambert
     PackedScene cornell = spec("cornell-box.gltf");
-    EXPECT_EQ(stages(cornell), (std::vector<std::uint32_t>{0, 0, 0, 0, 1, 1})) << "emissive quads and a point light";
-    EXPECT_EQ(stages(spec("whitted-1980.json")), (std::vector<std::uint32_t>{0, 0, 1, 0, 0, 1})) << "a solid glass sphere";
+    EXPECT_EQ(stages(cornell), (std::vector<std::uint32_t>{0, 0, 0, 0, 1, 1, 1})) << "emissive quads and a point light";
+    EXPECT_EQ(stages(spec("whitted-1980.json")), (std::vector<std::uint32_t>{0, 0, 1, 0, 0, 1, 1})) << "a solid glass sphere";
     EXPECT_EQ(stages(spec("environment-spheres.json"))[gpu::RS_SPEC_ENVIRONMENT_MAP - gpu::RS_SPEC_TEXTURES], 1u);
 
     PackedScene p = cornell;
     p.textures.records.emplace_back();
     p.materials.back().clearcoat.x = 0.5f;
     p.materials.front().volume.w = 1.0f;
-    EXPECT_EQ(stages(p), (std::vector<std::uint32_t>{1, 1, 1, 0, 1, 1}));
+    EXPECT_EQ(stages(p), (std::vector<std::uint32_t>{1, 1, 1, 0, 1, 1, 1}));
+
+    // Only materials without metal, transmission and specular layer (exactly base_color / pi) let the BSDF's
+    // other lobes be compiled out; any one of the three brings them back.
+    PackedScene lambert = cornell;
+    for (gpu::Material& m : lambert.materials)
+        m.pbr = glm::vec4(0.0f, m.pbr.y, 0.0f, 0.0f);
+    const std::size_t non_lambert = gpu::RS_SPEC_NON_LAMBERT - gpu::RS_SPEC_TEXTURES;
+    EXPECT_EQ(stages(lambert)[non_lambert], 0u);
+    for (int lobe : {0, 2, 3}) { // metallic, specular, transmission
+        PackedScene q = lambert;
+        q.materials.back().pbr[lobe] = 0.25f;
+        EXPECT_EQ(stages(q)[non_lambert], 1u) << "pbr component " << lobe;
+    }
     // The traversal's own constants come first, as traversal_specialization gives them.
     std::vector<std::uint32_t> traversal = traversal_specialization(cornell.triangles, cornell.instancing.instances);
     std::vector<std::uint32_t> all = integrator_specialization(cornell);
