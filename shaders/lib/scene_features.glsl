@@ -1,4 +1,4 @@
-// Which optional stages an integrator needs for the scene it renders: specialization constants
+// Which optional features the traversal and the integrators need for the scene they render: specialization constants
 // (shared/layout.h RS_SPEC_*) that the host sets from the packed scene (integrator_specialization,
 // host/packed/packed_scene.h), true by default so that a kernel without them is right for every scene. A
 // stage switched off is removed before the driver compiles the kernel; on lavapipe, which runs both sides of

@@ -67,7 +67,7 @@ RS_CONST(uint, RS_SPEC_VOLUMES, 5u);    // some material is a volume (KHR_materi
 RS_CONST(uint, RS_SPEC_ENVIRONMENT_MAP, 6u); // the environment is an image, not a constant colour
 RS_CONST(uint, RS_SPEC_EMITTERS, 7u);   // the emitter table is not empty
 RS_CONST(uint, RS_SPEC_PUNCTUAL, 8u);   // some light is a point, spot or directional light
-RS_CONST(uint, RS_SPEC_NON_LAMBERT, 9u); // some material has metal, transmission or a specular layer
+RS_CONST(uint, RS_SPEC_NON_LAMBERT, 9u); // some material has metal, transmission or a specular layer (path.comp)
 RS_CONST(uint, RS_SPEC_COUNT, 10u);
 
 // A flattened BVH node, 32 bytes, depth-first order: an inner node's first child is the next node.
