@@ -211,7 +211,10 @@ std::vector<std::uint32_t> integrator_specialization(const PackedScene& scene)
     values[gpu::RS_SPEC_TEXTURES] = scene.textures.records.empty() ? 0u : 1u;
     values[gpu::RS_SPEC_CLEARCOAT] = any_material([](const gpu::Material& m) { return m.clearcoat.x > 0.0f; });
     values[gpu::RS_SPEC_VOLUMES] = any_material([](const gpu::Material& m) { return m.volume.w > 0.0f; });
-    values[gpu::RS_SPEC_NON_LAMBERT] = any_material([](const gpu::Material& m) { return !(m.pbr.x == 0.0f && m.pbr.z == 0.0f && m.pbr.w == 0.0f); });
+    // Textures only scale these factors (lib/textures.glsl, material_at): a zero factor stays zero at every hit.
+    values[gpu::RS_SPEC_NON_LAMBERT] = any_material([](const gpu::Material& m) {
+        return m.pbr.x != 0.0f || m.pbr.z != 0.0f || m.pbr.w != 0.0f; // metallic, specular, transmission
+    });
     values[gpu::RS_SPEC_ENVIRONMENT_MAP] = scene.environment_map.empty() ? 0u : 1u;
     values[gpu::RS_SPEC_EMITTERS] = scene.emitters.empty() ? 0u : 1u;
     values[gpu::RS_SPEC_PUNCTUAL] =

@@ -14,7 +14,6 @@
 #include "shared/intersect_shapes.h"
 #include "shared/wide_traversal.h"
 
-
 struct Hit {
     float t;
     uint triangle; // index into triangles[] (leaf order): a triangle or an analytic primitive
