@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <functional>
 #include <iostream>
+#include <string_view>
 #include <unistd.h>
 
 #include "app/commands.h"
@@ -10,7 +11,6 @@
 #include "app/scene_options.h"
 #include "gpu/vk_check.h"
 #include "image/image_io.h"
-#include "packed/device_bvh.h"
 #include "packed/packed_scene.h"
 #include "render/bindless_textures.h"
 #include "render/integrators.h"
@@ -72,10 +72,14 @@ void apply_scene_settings(RenderOptions& o, const Scene& scene)
     }
 }
 
-void print_stats(const PackedScene& packed)
+// The renderer's buffers give the 4-wide nodes it uploaded, so that the tree is not collapsed a second time.
+void print_stats(const PackedScene& packed, const Renderer& renderer)
 {
     const BvhStats& s = packed.bvh_stats;
-    const std::size_t wide_nodes = device_bvh(packed).nodes.size();
+    std::size_t wide_nodes = 0;
+    for (const Renderer::DeviceBuffer& b : renderer.device_buffers())
+        if (std::string_view(b.name) == "nodes")
+            wide_nodes = std::size_t(b.bytes / sizeof(gpu::WideBvhNode));
     std::fprintf(stderr,
                  "raystack: BVH over %zu triangles: built in %.3f s (%.2f Mtriangles/s), %zu nodes, %zu leaves, "
                  "leaf size %zu..%zu (mean %.2f), depth %zu, SAH cost %.2f; %zu 4-wide nodes and %zu bytes on the device\n",
@@ -138,8 +142,6 @@ int run_render(RenderOptions o)
         complete_scene(scene, std::cerr, light_sources(o.integrator));
         apply_camera_options(o.scene_options, *scene.camera);
         PackedScene packed = pack_scene(scene);
-        if (o.stats)
-            print_stats(packed);
         glm::uvec2 size = image_size(o.width, o.height, *scene.camera);
         std::uint32_t width = size.x, height = size.y;
         gpu::FrameParams frame = make_frame_params(*scene.camera, packed, width, height, o.seed, o.spp > 1, o.tracing);
@@ -152,6 +154,7 @@ int run_render(RenderOptions o)
         }
         Renderer renderer(context, packed, o.integrator, frame, *parse_texture_path(o.textures));
         if (o.stats) {
+            print_stats(packed, renderer);
             print_device_memory(renderer);
             print_texture_path(renderer, packed, o.textures);
         }
