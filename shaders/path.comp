@@ -82,10 +82,8 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
 
         apply_checker(m, s);
         Bsdf b = make_bsdf(m, s.front_face);
-        // What the scene cannot have, folded to constants (lib/scene_features.glsl), so that lavapipe does
-        // not run the code it removes.
-        if (!rs_clearcoat)
-            b.clearcoat = 0.0;
+        // Folded to a constant where no material has other lobes (lib/scene_features.glsl), so that lavapipe
+        // does not run them under a mask.
         if (!rs_non_lambert)
             b.is_lambert = true;
         if (bsdf_is_black(b))

@@ -12,7 +12,11 @@
 // world space, on the side the ray came from.
 vec3 clearcoat_at(inout Material m, Surface unmapped)
 {
-    if (!rs_clearcoat || !(m.clearcoat.x > 0.0))
+    // Without coats in the scene the factor is a constant 0, so that lavapipe drops the coat's lobe from the
+    // BSDF (shared/bsdf.h tests b.clearcoat == 0) instead of running it under a mask.
+    if (!rs_clearcoat)
+        m.clearcoat.x = 0.0;
+    if (!(m.clearcoat.x > 0.0))
         return unmapped.shading_normal;
     uvec4 t = m.clearcoat_textures;
     uint n = uint(texture_records.length());

@@ -284,6 +284,7 @@ RS_FN bool bsdf_base_sample(Bsdf b, vec3 wo_world_side, vec3 u, RS_OUT(BsdfSampl
         return false;
     float p_diffuse = b.is_lambert ? 1.0f : bsdf_diffuse_probability(b, wo.z);
     vec3 wi;
+    // is_lambert makes p_diffuse 1; testing it too lets a compiler drop the other lobes when it is constant.
     if (b.is_lambert || u.x < p_diffuse) {
         wi = sample_cosine_hemisphere(vec2(u.y, u.z));
         if (wi.z <= 0.0f)
