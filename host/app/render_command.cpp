@@ -82,10 +82,12 @@ void print_stats(const PackedScene& packed, const Renderer& renderer)
             wide_nodes = std::size_t(b.bytes / sizeof(gpu::WideBvhNode));
     std::fprintf(stderr,
                  "raystack: BVH over %zu triangles: built in %.3f s (%.2f Mtriangles/s), %zu nodes, %zu leaves, "
-                 "leaf size %zu..%zu (mean %.2f), depth %zu, SAH cost %.2f; %zu 4-wide nodes and %zu bytes on the device\n",
+                 "leaf size %zu..%zu (mean %.2f), depth %zu, SAH cost %.2f (costs: inner node %g, 4-wide node %g); %zu 4-wide "
+                 "nodes and %zu bytes on the device\n",
                  packed.triangles.size(), s.build_seconds,
                  s.build_seconds > 0 ? double(packed.triangles.size()) / s.build_seconds * 1e-6 : 0.0, s.node_count,
-                 s.leaf_count, s.min_leaf_size, s.max_leaf_size, s.mean_leaf_size, s.depth, s.sah_cost, wide_nodes,
+                 s.leaf_count, s.min_leaf_size, s.max_leaf_size, s.mean_leaf_size, s.depth, s.sah_cost,
+                 double(packed.bvh_options.traversal_cost), double(packed.bvh_options.wide_node_cost), wide_nodes,
                  wide_nodes * sizeof(gpu::WideBvhNode) + packed.triangles.size() * sizeof(gpu::Triangle) +
                      packed.shading.size() * sizeof(gpu::TriangleShading));
     const InstancingStats& i = packed.instancing;

@@ -269,7 +269,8 @@ int Suite::run()
 
     // The path tracer's samples/s and its error against the shared reference, with Mitsuba 3 beside it.
     if (options_.path_tracer)
-        run_path_bench(*context_, {options_.size, options_.scenes, options_.mitsuba_python}, report_, out_, log_);
+        run_path_bench(*context_, {options_.size, options_.scenes, options_.mitsuba_python, options_.traversal_cost, options_.wide_node_cost},
+                       report_, out_, log_);
     if (report_.wide_spreads() > 0)
         out_ << "\n" << report_.wide_spreads() << " figure(s) marked '!': their spread is too wide to trust (another load "
              << "on the machine?); rerun them\n";
@@ -297,10 +298,12 @@ void Suite::bench_scene(const BenchScene& scene)
     SceneSummary summary{name, triangles};
 
     // BVH build: a fresh build per repeat, 1 thread and all threads.
-    BvhBuildOptions costs;
+    // The costs the renderer would build this scene with (bvh_options_for), unless the command line sets them.
+    BvhBuildOptions costs = bvh_options_for(triangles);
     if (options_.traversal_cost)
         costs.traversal_cost = *options_.traversal_cost;
-    const float wide_cost = options_.wide_node_cost.value_or(rs::wide_node_cost);
+    if (options_.wide_node_cost)
+        costs.wide_node_cost = *options_.wide_node_cost;
     BvhBuildOptions one_thread = costs;
     one_thread.threads = 1;
     BvhBuildOptions all_threads = costs;
@@ -315,7 +318,7 @@ void Suite::bench_scene(const BenchScene& scene)
             const double seconds = wall_seconds([&] {
                 const Bvh bvh = build_bvh(scene.positions, o);
                 const std::uint32_t root = 0;
-                (void)widen_bvh(bvh.nodes, std::span<const std::uint32_t>(&root, 1), wide_cost, o.threads);
+                (void)widen_bvh(bvh.nodes, std::span<const std::uint32_t>(&root, 1), o.wide_node_cost, o.threads);
             });
             if (cpu)
                 cpu->push_back(process_cpu_seconds() - cpu_start);
@@ -327,7 +330,7 @@ void Suite::bench_scene(const BenchScene& scene)
     const bool time_builds = !options_.traces_only;
     const Measurement build1 = time_builds ? build_rate(one_thread, &cpu1) : Measurement{};
     const Measurement buildn = time_builds ? build_rate(all_threads, nullptr) : Measurement{};
-    const TracedScene traced = prepare_scene(scene.positions, all_threads, nullptr, wide_cost);
+    const TracedScene traced = prepare_scene(scene.positions, all_threads);
     const BvhStats stats = bvh_stats(traced.bvh, costs);
     // The quality yardstick: an exact SAH sweep at every node over the same triangles, its cost by the same
     // formula (bvh_stats, the same costs). Built once: it is a reference, not a contender.
@@ -359,7 +362,8 @@ void Suite::bench_scene(const BenchScene& scene)
                       {"tracer", "raystack"},
                       {"nodes", stats.node_count},
                       {"wide_nodes", traced.wide_nodes.size()},
-                      {"wide_node_cost", wide_cost},
+                      {"traversal_cost", costs.traversal_cost},
+                      {"wide_node_cost", costs.wide_node_cost},
                       {"leaves", stats.leaf_count},
                       {"depth", stats.depth},
                       {"mean_leaf_size", stats.mean_leaf_size},

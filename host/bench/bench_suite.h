@@ -33,8 +33,8 @@ struct SuiteOptions {
     bool traces_only = false;         // of the traversal part only the ray batches: no build timings (--only trace)
     std::vector<std::size_t> sizes;   // triangle counts of the generated scenes instead of the suite size's (--sizes)
     std::string mitsuba_python;       // --mitsuba: a Python that imports mitsuba (path_bench.h)
-    std::optional<float> traversal_cost; // the builds' SAH traversal cost (--traversal-cost; else the default)
-    std::optional<float> wide_node_cost; // the 4-wide collapse's node cost (--wide-node-cost; else the default)
+    std::optional<float> traversal_cost; // the builds' SAH traversal cost (--traversal-cost; else bvh_options_for's)
+    std::optional<float> wide_node_cost; // the 4-wide collapse's node cost (--wide-node-cost; else bvh_options_for's)
 };
 
 // Prints the table on `out` and progress on `log`. Returns the exit code: 0, or 1 after a one-line

@@ -18,7 +18,7 @@ int run_external_batch(const ExternalBatchOptions& options, std::ostream& out, s
         const std::vector<gpu::TraceRay> rays = read_ray_file(options.rays);
         const std::vector<glm::vec3> soup = mesh.soup();
         double build_seconds = 0.0;
-        const TracedScene scene = prepare_scene(soup, BvhBuildOptions{}, &build_seconds);
+        const TracedScene scene = prepare_scene(soup, bvh_options_for(soup.size() / 3), &build_seconds);
 
         VulkanContext context({options.validate, options.device});
         GpuTracer tracer(context, scene);

@@ -153,6 +153,18 @@ struct Throughput {
 // One untimed sample per pixel on an 8 x 8 image: the first dispatch of a pipeline pays for first-use
 // costs (lavapipe compiles the shader then), which stay out of the figures. Then the renderer is restarted
 // with `frame`.
+// The scene packed as the renderer packs it, or with the BVH costs the command line gives instead.
+PackedScene pack_for_bench(const Scene& scene, const PathBenchOptions& options)
+{
+    PackedScene packed = pack_scene(scene);
+    if (!options.traversal_cost && !options.wide_node_cost)
+        return packed;
+    BvhBuildOptions costs = packed.bvh_options;
+    costs.traversal_cost = options.traversal_cost.value_or(costs.traversal_cost);
+    costs.wide_node_cost = options.wide_node_cost.value_or(costs.wide_node_cost);
+    return pack_scene(scene, costs);
+}
+
 void warm_up(Renderer& renderer, const gpu::FrameParams& frame)
 {
     gpu::FrameParams small = frame;
@@ -414,8 +426,10 @@ void throughput_part(const VulkanContext& context, const PathPlan& plan, const P
                   {"unit", "samples/s"}};
         try {
             auto [scene, origin] = source.make();
-            const PackedScene packed = pack_scene(scene);
+            const PackedScene packed = pack_for_bench(scene, options);
             base["triangles"] = packed.triangles.size();
+            base["traversal_cost"] = packed.bvh_options.traversal_cost;
+            base["wide_node_cost"] = packed.bvh_options.wide_node_cost;
             base["origin"] = origin;
             const Throughput t =
                 measure_throughput(context, *scene.camera, packed, plan.throughput_size, plan.throughput_spp, plan.repeats);
@@ -485,8 +499,10 @@ void end_to_end_part(const VulkanContext& context, const PathPlan& plan, const P
     std::ostringstream notes;
     Scene scene = load_scene(gltf, notes);
     complete_scene(scene, notes, light_sources("path"));
-    const PackedScene packed = pack_scene(scene);
+    const PackedScene packed = pack_for_bench(scene, options);
     base["triangles"] = packed.triangles.size();
+    base["traversal_cost"] = packed.bvh_options.traversal_cost;
+    base["wide_node_cost"] = packed.bvh_options.wide_node_cost;
     const Curve ours = render_curve(context, scene, packed, size, plan.checkpoints, reference);
 
     std::string python = options.mitsuba_python;

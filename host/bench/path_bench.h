@@ -27,6 +27,8 @@ struct PathBenchOptions {
     // A Python interpreter that can import mitsuba (tools/mitsuba_peer.sh python); empty: the environment
     // variable RAYSTACK_MITSUBA_PYTHON, and without it no peer.
     std::string mitsuba_python;
+    std::optional<float> traversal_cost; // the BVH's costs (SuiteOptions); unset: the renderer's, by the scene's size
+    std::optional<float> wide_node_cost;
 };
 
 // Prints the part's table on `out`, progress on `log`, and adds kind "path_tracer" (and "ratio") records.

@@ -4,8 +4,7 @@
 
 namespace rs::bench {
 
-TracedScene prepare_scene(std::span<const glm::vec3> positions, const BvhBuildOptions& options, double* seconds,
-                          float wide_node_cost)
+TracedScene prepare_scene(std::span<const glm::vec3> positions, const BvhBuildOptions& options, double* seconds)
 {
     TracedScene scene;
     const auto start = std::chrono::steady_clock::now();
@@ -14,7 +13,7 @@ TracedScene prepare_scene(std::span<const glm::vec3> positions, const BvhBuildOp
         *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::uint32_t root = 0;
     scene.wide_nodes =
-        widen_bvh(scene.bvh.nodes, std::span<const std::uint32_t>(&root, 1), wide_node_cost, options.threads).nodes;
+        widen_bvh(scene.bvh.nodes, std::span<const std::uint32_t>(&root, 1), options.wide_node_cost, options.threads).nodes;
     scene.triangles.reserve(scene.bvh.prim_order.size());
     for (std::uint32_t source : scene.bvh.prim_order) {
         gpu::Triangle t{};

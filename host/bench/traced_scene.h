@@ -18,9 +18,8 @@ struct TracedScene {
     std::vector<gpu::Triangle> triangles; // leaf order
 };
 
-// Builds the BVH, collapses it with `wide_node_cost` (bvh/wide_bvh.h) and orders the triangles; `seconds`
+// Builds the BVH, collapses it with options.wide_node_cost (bvh/wide_bvh.h) and orders the triangles; `seconds`
 // receives the build time of build_bvh alone.
-TracedScene prepare_scene(std::span<const glm::vec3> positions, const BvhBuildOptions& options, double* seconds = nullptr,
-                          float wide_node_cost = rs::wide_node_cost);
+TracedScene prepare_scene(std::span<const glm::vec3> positions, const BvhBuildOptions& options, double* seconds = nullptr);
 
 } // namespace rs::bench

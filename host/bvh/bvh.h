@@ -2,6 +2,7 @@
 // shaders/shared/layout.h (BvhNode: 32 bytes, depth-first, first child adjacent).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -30,12 +31,29 @@ struct BvhBuildOptions {
     // (docs/benchmarks.md, "2026-12-17, afternoon").
     float traversal_cost = 2.5f;
     float triangle_cost = 1.0f;
+    // The collapse into the GPU's 4-wide nodes (widen_bvh, wide_bvh.h) costs a wide-node visit at this many
+    // triangle tests. build_bvh does not read it: it travels with the binary costs so that one options value
+    // says which tree the GPU gets. A visit loads 112 bytes and tests four slabs. Isolated, a slab test costs
+    // lavapipe 1.6 triangle tests (docs/benchmarks.md, "Inner loop, both ways"), but the four share one load
+    // and one loop iteration. Of 2, 4 and 8 (`raystack bench --wide-node-cost`), none was faster on both
+    // Mesas beyond the machine's noise; 4 is the middle (docs/benchmarks.md, "4-wide nodes").
+    float wide_node_cost = 4.0f;
     int threads = 0;             // build threads (0: all hardware threads, at most 16); the tree is the same for any
     // The deepest tree allowed (root = 1), clamped to [1, RS_BVH_STACK_SIZE]. The two levels of an instanced
     // scene share one traversal stack, so their depths together must fit it (docs/instancing.md).
     std::uint32_t max_depth = gpu::RS_BVH_STACK_SIZE;
     BvhBuilder builder = BvhBuilder::binned;
 };
+
+// The options a scene of `primitives` primitives (triangles and analytic shapes, each stored once) is built
+// with: the defaults above, whose costs keep a scene's device memory within 64 bytes per triangle, BVH
+// included (issue 7), or, for a scene of at most small_scene_primitives, SAH costs of 1 for an inner node and
+// for a wide-node visit. Small leaves pay most in interiors lit from inside, where the default costs merge
+// walls into leaves as large as the room: the path tracer runs the Cornell boxes 1.2-1.5x faster with them
+// (docs/benchmarks.md, "Small scenes get small leaves"). They cost up to about 32 more bytes per triangle,
+// which up to 8192 primitives is at most 256 KiB: less than a CPU's L2 cache, nothing next to a GPU's memory.
+inline constexpr std::size_t small_scene_primitives = 8192;
+BvhBuildOptions bvh_options_for(std::size_t primitives);
 
 struct Bvh {
     std::vector<gpu::BvhNode> nodes;        // nodes[0] is the root

@@ -1225,4 +1225,14 @@ Bvh build_bvh(std::span<const PrimitiveBox> boxes, const BvhBuildOptions& option
     }, options);
 }
 
+BvhBuildOptions bvh_options_for(std::size_t primitives)
+{
+    BvhBuildOptions options;
+    if (primitives <= small_scene_primitives) {
+        options.traversal_cost = 1.0f;
+        options.wide_node_cost = 1.0f;
+    }
+    return options;
+}
+
 } // namespace rs

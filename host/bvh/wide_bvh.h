@@ -10,6 +10,7 @@
 #include <span>
 #include <vector>
 
+#include "bvh/bvh.h"
 #include "shared/layout.h"
 
 namespace rs {
@@ -37,15 +38,9 @@ struct WideBvh {
 // roots, stay on the calling thread.
 // Throws std::length_error for a leaf of more than RS_WIDE_LEAF_MAX_COUNT primitives or one past primitive
 // 2^27 (the fields of a leaf's child word), naming the leaf; std::out_of_range for a root past the nodes.
-//
-// wide_node_cost: a visit loads 112 bytes and tests four slabs. Isolated, a slab test costs lavapipe 1.6
-// triangle tests (docs/benchmarks.md, "Inner loop, both ways"), but the four share one load and one loop
-// iteration. Of 2, 4 and 8 (`raystack bench --wide-node-cost`), none was faster on both Mesas beyond the
-// machine's noise; 4 is the middle (docs/benchmarks.md, "4-wide nodes").
-inline constexpr float wide_node_cost = 4.0f;
 
 WideBvh widen_bvh(std::span<const gpu::BvhNode> nodes, std::span<const std::uint32_t> roots,
-                  float wide_node_cost = rs::wide_node_cost, int threads = 0);
+                  float wide_node_cost = BvhBuildOptions{}.wide_node_cost, int threads = 0);
 
 // The collapse whose stack need shared/layout.h bounds: every wide node takes exactly two binary levels
 // (an inner child is replaced by its two children, a leaf stays), and no leaf is merged. Throws

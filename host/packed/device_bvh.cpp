@@ -13,7 +13,7 @@ DeviceBvh device_bvh(const PackedScene& scene)
     if (two_level)
         for (const gpu::Instance& instance : scene.instances)
             roots.push_back(instance.blas.x);
-    WideBvh wide = widen_bvh(scene.bvh.nodes, roots);
+    WideBvh wide = widen_bvh(scene.bvh.nodes, roots, scene.bvh_options.wide_node_cost);
     DeviceBvh device{std::move(wide.nodes), scene.instances};
     if (two_level)
         for (std::size_t i = 0; i < device.instances.size(); ++i)

@@ -104,7 +104,7 @@ void append_triangle(PackedScene& packed, const TriangleSoup& soup, std::uint32_
     packed.texcoords.push_back(gpu::TriangleTexcoords{uv(0), uv(1), uv(2)});
 }
 
-PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options, Instancing instancing)
+PackedScene pack_scene(const Scene& scene, std::optional<BvhBuildOptions> given_options, Instancing instancing)
 {
     PackedScene packed;
     // Meshes placed more than once are stored once with their own BLAS (docs/instancing.md); the rest is
@@ -118,10 +118,15 @@ PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options, Insta
         else
             placements += invertible_placement(inst.object_to_world);
     }
+    TriangleSoup soup = flatten(scene, flattened);
+    std::size_t primitives = soup.size() + scene.shapes.size();
+    for (std::size_t m = 0; m < scene.meshes.size(); ++m)
+        primitives += instanced[m] ? scene.meshes[m].triangles.size() : 0;
+    const BvhBuildOptions options = given_options.value_or(bvh_options_for(primitives));
+    packed.bvh_options = options;
     BvhBuildOptions world_options = options;
     if (placements > 1)
         world_options.max_depth = std::min(options.max_depth, blas_depth_limit(placements));
-    TriangleSoup soup = flatten(scene, flattened);
     auto start = std::chrono::steady_clock::now();
     std::vector<PrimitiveBox> boxes = triangle_boxes(soup.positions);
     for (const Shape& shape : scene.shapes) {

@@ -3,6 +3,7 @@
 // the CPU reference integrators read the very same arrays.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -21,6 +22,8 @@ struct PackedScene {
                                                 // meshes: the top level, then the world BLAS, then one BLAS per
                                                 // instanced mesh, docs/instancing.md); prim_order: of the world BLAS
     BvhStats bvh_stats;                         // of the world BLAS; build_seconds measured here
+    BvhBuildOptions bvh_options;                // what every BVH of the scene was built with; its wide_node_cost
+                                                // is the collapse's for the GPU (device_bvh.h)
     std::vector<gpu::Triangle> triangles;       // leaf order: triangles[i] is primitive bvh.prim_order[i], which
                                                 // counts the flattened triangles, then Scene::shapes; after the
                                                 // world BLAS's, each instanced mesh's in object space (source: the
@@ -39,7 +42,10 @@ struct PackedScene {
     InstancingStats instancing;                 // instances == 0: a single-level BVH
 };
 
-PackedScene pack_scene(const Scene& scene, const BvhBuildOptions& options = {},
+// options: the BVH builds' (the world BLAS, each instanced mesh's BLAS and the top level, which keep their own
+// depth and leaf bounds); without them, bvh_options_for the count of primitives stored: the flattened
+// triangles, the analytic shapes and each instanced mesh's triangles once.
+PackedScene pack_scene(const Scene& scene, std::optional<BvhBuildOptions> options = std::nullopt,
                        Instancing instancing = Instancing::automatic);
 
 // Appends soup triangle `index` (its vertices, material, vertex normals and tangents, texture coordinates)

@@ -38,8 +38,9 @@ namespace {
 
 // 2^8 4-wide nodes (112 bytes) and 2^10 triangles (48 bytes) per window.
 constexpr StorageWindowCaps kTraceWindows{256 * 112, 1024 * 48};
-// 2^4 nodes and 2^8 primitives per window: the test scenes' 40-50 nodes and 300-1000 primitives span several.
-constexpr StorageWindowCaps kRenderWindows{16 * 112, 256 * 48};
+// 2^5 nodes and 2^8 primitives per window: the test scenes' 100-110 nodes (small scenes get small leaves,
+// bvh_options_for) and 300-1000 primitives span several.
+constexpr StorageWindowCaps kRenderWindows{32 * 112, 256 * 48};
 
 class StorageWindowsGpu : public ::testing::Test {
 protected:

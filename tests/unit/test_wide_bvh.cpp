@@ -27,7 +27,7 @@ const std::uint32_t kRoot = 0;
 WideBvh widen_one(const Bvh& bvh) { return widen_bvh(bvh.nodes, std::span<const std::uint32_t>(&kRoot, 1)); }
 WideBvh one_thread_collapse(const Bvh& bvh)
 {
-    return widen_bvh(bvh.nodes, std::span<const std::uint32_t>(&kRoot, 1), wide_node_cost, 1);
+    return widen_bvh(bvh.nodes, std::span<const std::uint32_t>(&kRoot, 1), BvhBuildOptions{}.wide_node_cost, 1);
 }
 
 bool is_leaf_word(std::uint32_t word) { return word != gpu::RS_WIDE_EMPTY && (word & gpu::RS_WIDE_LEAF) != 0; }
@@ -261,11 +261,11 @@ TEST(WideBvh, LeavesOverTheWordsFieldsAreRefused)
 // byte for byte: the GPU's trees do not depend on the machine.
 void expect_same_for_any_thread_count(std::span<const gpu::BvhNode> nodes)
 {
-    const WideBvh one = widen_bvh(nodes, std::span<const std::uint32_t>(&kRoot, 1), wide_node_cost, 1);
+    const WideBvh one = widen_bvh(nodes, std::span<const std::uint32_t>(&kRoot, 1), BvhBuildOptions{}.wide_node_cost, 1);
     ASSERT_FALSE(one.nodes.empty());
     for (const int threads : {2, 3, 8, 0}) {
         SCOPED_TRACE("threads " + std::to_string(threads));
-        const WideBvh many = widen_bvh(nodes, std::span<const std::uint32_t>(&kRoot, 1), wide_node_cost, threads);
+        const WideBvh many = widen_bvh(nodes, std::span<const std::uint32_t>(&kRoot, 1), BvhBuildOptions{}.wide_node_cost, threads);
         EXPECT_EQ(many.roots, one.roots);
         EXPECT_EQ(many.stack_need, one.stack_need);
         ASSERT_EQ(many.nodes.size(), one.nodes.size());
