@@ -65,12 +65,13 @@ Command add_bench_command(CLI::App& app)
                     "A Python that imports mitsuba (tools/mitsuba_peer.sh python): Mitsuba 3 renders the shared Cornell "
                     "box beside the path tracer (default: $RAYSTACK_MITSUBA_PYTHON)");
     sub->add_option("--traversal-cost", o->traversal_cost,
-                    "SAH cost of an inner node relative to a triangle test for the suite's BVH builds (default: by the "
-                    "scene's size, bvh_options_for in host/bvh/bvh.h)")
+                    "SAH cost of an inner node relative to a triangle test for the suite's BVH builds, the path tracer's "
+                    "included (default: by the scene's size, bvh_options_for in host/bvh/bvh.h)")
         ->check(CLI::Range(0.01f, 100.0f));
     sub->add_option("--wide-node-cost", o->wide_node_cost,
-                    "SAH cost of a 4-wide node visit relative to a triangle test for the collapse of the suite's trees into "
-                    "the GPU's nodes (default: by the scene's size, bvh_options_for in host/bvh/bvh.h)")
+                    "SAH cost of a 4-wide node visit relative to a triangle test for the collapse of the suite's trees (the "
+                    "path tracer's included) into the GPU's nodes (default: by the scene's size, bvh_options_for in "
+                    "host/bvh/bvh.h)")
         ->check(CLI::Range(0.01f, 100.0f));
     auto* mesh = sub->add_option("--mesh", o->mesh, "External batch: a mesh file (MSH1, see docs/benchmarks.md)");
     auto* rays = sub->add_option("--rays", o->rays, "External batch: a ray file (RAY1)");

@@ -50,8 +50,8 @@ struct BvhBuildOptions {
 // included (issue 7), or, for a scene of at most small_scene_primitives, SAH costs of 1 for an inner node and
 // for a wide-node visit. Small leaves pay most in interiors lit from inside, where the default costs merge
 // walls into leaves as large as the room: the path tracer runs the Cornell boxes 1.2-1.5x faster with them
-// (docs/benchmarks.md, "Small scenes get small leaves"). They cost up to about 32 more bytes per triangle,
-// which up to 8192 primitives is at most 256 KiB: less than a CPU's L2 cache, nothing next to a GPU's memory.
+// (docs/benchmarks.md, "small scenes get small leaves"). They cost 13-33 more bytes per triangle, which up to
+// 8192 primitives is at most 270 KB: less than a CPU's L2 cache, nothing next to a GPU's memory.
 inline constexpr std::size_t small_scene_primitives = 8192;
 BvhBuildOptions bvh_options_for(std::size_t primitives);
 
