@@ -53,7 +53,7 @@ endfunction()
 
 raystack_test_binary(rs_unit_tests unit rs_scene rs_bvh rs_image rs_reference rs_bench)
 raystack_test_binary(rs_gpu_tests gpu rs_render rs_reference rs_bench)
-raystack_test_binary(rs_cli_tests cli rs_scene rs_image)
+raystack_test_binary(rs_cli_tests cli rs_scene rs_image rs_bvh)
 # Every glTF file of Debian's assimp-testmodels through the raystack binary; CI runs it under the
 # sanitize preset as well (the sanitize-corpus presets build only raystack and this binary).
 raystack_test_binary(rs_corpus_tests corpus rs_scene rs_image)

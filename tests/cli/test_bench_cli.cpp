@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "bvh/bvh.h"
 #include "support/test_support.h"
 
 namespace rs {
@@ -211,6 +212,30 @@ TEST(BenchCli, WideNodeCostChangesTheGpusNodes)
     EXPECT_LT(dear["wide_nodes"].get<double>(), cheap["wide_nodes"].get<double>());
     EXPECT_LT(dear["device_bytes_per_triangle"].get<double>(), cheap["device_bytes_per_triangle"].get<double>());
     expect_external_batch_refuses(dir, "--wide-node-cost", "2");
+}
+
+// The path tracer's scenes are packed with the renderer's costs for their size (bvh_options_for: the
+// 36-triangle Cornell box is a small scene), or with the command line's, and its records say which.
+TEST(BenchCli, PathTracerRecordsTheCostsItsSceneWasBuiltWith)
+{
+    const fs::path dir = test::scratch_dir();
+    auto costs = [&](std::vector<std::string> extra) {
+        const fs::path json = dir / "path.json";
+        std::vector<std::string> args{"bench", "--smoke", "--only", "path", "--scene", "cornell-box", "--json", json.string()};
+        args.insert(args.end(), extra.begin(), extra.end());
+        auto r = run_raystack(args);
+        EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
+        const nlohmann::json doc = nlohmann::json::parse(read_file(json));
+        for (const nlohmann::json& rec : doc["records"])
+            if (rec["kind"] == "path_tracer" && rec.contains("traversal_cost"))
+                return std::pair{rec["traversal_cost"].get<double>(), rec["wide_node_cost"].get<double>()};
+        ADD_FAILURE() << "no path_tracer record with costs";
+        return std::pair{0.0, 0.0};
+    };
+    const BvhBuildOptions policy = bvh_options_for(36);
+    EXPECT_LT(policy.traversal_cost, BvhBuildOptions{}.traversal_cost);
+    EXPECT_EQ(costs({}), (std::pair{double(policy.traversal_cost), double(policy.wide_node_cost)}));
+    EXPECT_EQ(costs({"--traversal-cost", "3", "--wide-node-cost", "6"}), (std::pair{3.0, 6.0}));
 }
 
 } // namespace
