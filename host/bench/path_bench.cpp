@@ -150,9 +150,6 @@ struct Throughput {
     bool timestamps = false;
 };
 
-// One untimed sample per pixel on an 8 x 8 image: the first dispatch of a pipeline pays for first-use
-// costs (lavapipe compiles the shader then), which stay out of the figures. Then the renderer is restarted
-// with `frame`.
 // The scene packed as the renderer packs it, or with the BVH costs the command line gives instead.
 PackedScene pack_for_bench(const Scene& scene, const PathBenchOptions& options)
 {
@@ -165,6 +162,9 @@ PackedScene pack_for_bench(const Scene& scene, const PathBenchOptions& options)
     return pack_scene(scene, costs);
 }
 
+// One untimed sample per pixel on an 8 x 8 image: the first dispatch of a pipeline pays for first-use
+// costs (lavapipe compiles the shader then), which stay out of the figures. Then the renderer is restarted
+// with `frame`.
 void warm_up(Renderer& renderer, const gpu::FrameParams& frame)
 {
     gpu::FrameParams small = frame;

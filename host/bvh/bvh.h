@@ -49,7 +49,7 @@ struct BvhBuildOptions {
 // with: the defaults above, whose costs keep a scene's device memory within 64 bytes per triangle, BVH
 // included (issue 7), or, for a scene of at most small_scene_primitives, SAH costs of 1 for an inner node and
 // for a wide-node visit. Small leaves pay most in interiors lit from inside, where the default costs merge
-// walls into leaves as large as the room: the path tracer runs the Cornell boxes 1.2-1.5x faster with them
+// walls into leaves as large as the room: the path tracer runs the Cornell boxes 1.1-1.6x faster with them
 // (docs/benchmarks.md, "small scenes get small leaves"). They cost 13-33 more bytes per triangle, which up to
 // 8192 primitives is at most 270 KB: less than a CPU's L2 cache, nothing next to a GPU's memory.
 inline constexpr std::size_t small_scene_primitives = 8192;
