@@ -98,22 +98,17 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
             uvec4 child = n.child;
             order_children(t, child);
             if (t.x < RS_WIDE_MISS) {
-                // An any-hit query keeps no entry distances: its t_max never shrinks, so every pushed child
-                // stays within it, and lavapipe stores each lane's stack entries one by one.
                 if (t.w < RS_WIDE_MISS) {
-                    if (!any_hit)
-                        stack_t[stack_size] = t.w;
-                    stack[stack_size++] = child.w;
+                    stack[stack_size] = child.w;
+                    stack_t[stack_size++] = t.w;
                 }
                 if (t.z < RS_WIDE_MISS) {
-                    if (!any_hit)
-                        stack_t[stack_size] = t.z;
-                    stack[stack_size++] = child.z;
+                    stack[stack_size] = child.z;
+                    stack_t[stack_size++] = t.z;
                 }
                 if (t.y < RS_WIDE_MISS) {
-                    if (!any_hit)
-                        stack_t[stack_size] = t.y;
-                    stack[stack_size++] = child.y;
+                    stack[stack_size] = child.y;
+                    stack_t[stack_size++] = t.y;
                 }
                 item = child.x;
                 continue;
@@ -131,7 +126,7 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
                 inv_dir = safe_inverse(direction);
             }
             --stack_size;
-            if (any_hit || child_may_hold_closer(stack_t[stack_size], hit.t)) {
+            if (child_may_hold_closer(stack_t[stack_size], hit.t)) {
                 item = stack[stack_size];
                 popped = true;
                 break;
