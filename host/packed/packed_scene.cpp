@@ -243,7 +243,7 @@ gpu::FrameParams make_frame_params(const Camera& camera, const PackedScene& pack
     f.camera_up = glm::vec4(glm::normalize(glm::vec3(m[1])) * tan_half, 0.0f);
     f.camera_forward = glm::vec4(-glm::normalize(glm::vec3(m[2])), 0.0f);
     f.ambient = glm::vec4(1.0f, 1.0f, 1.0f, 0.0f);
-    f.lens = glm::vec4(camera.aperture_radius, camera.focus_distance, 0.0f, 0.0f);
+    f.lens = glm::vec4(camera.aperture_radius, camera.focus_distance, std::atan(2.0f * tan_half / float(std::max(height, 1u))), 0.0f);
     f.image = glm::uvec4(width, height, std::uint32_t(packed.lights.size()), std::uint32_t(packed.triangles.size()));
     f.options = glm::uvec4(seed, jitter ? gpu::RS_FRAME_JITTER : 0u, std::uint32_t(packed.emitters.size()),
                            std::uint32_t(packed.instancing.instances));

@@ -25,9 +25,9 @@ struct Surface {
 };
 
 // The angle a camera pixel subtends (the ray cone's spread at the camera; Akenine-Moeller et al., Ray Tracing
-// Gems ch. 20): atan(2 tan(yfov / 2) / height), radians. Multiplied by a distance travelled from a pinhole,
-// it is the width of the pixel's footprint there.
-float pixel_spread_angle() { return atan(2.0 * length(frame.camera_up.xyz) / float(max(frame.image.y, 1u))); }
+// Gems ch. 20): atan(2 tan(yfov / 2) / height), radians, computed once per frame on the host (FrameParams::lens.z).
+// Multiplied by a distance travelled from a pinhole, it is the width of the pixel's footprint there.
+float pixel_spread_angle() { return frame.lens.z; }
 
 // direction: the ray's direction (towards the surface).
 Surface surface_at(Hit hit, vec3 direction)

@@ -220,7 +220,9 @@ struct FrameParams {
     vec4 camera_up;      // xyz: world up axis scaled by tan(yfov / 2)
     vec4 camera_forward; // xyz: unit viewing direction (the camera's -Z)
     vec4 ambient;        // rgb: ambient intensity the ka term is multiplied with; w unused
-    vec4 lens;           // x: thin-lens aperture radius (0 = pinhole), y: focus distance, metres; z, w unused
+    vec4 lens;           // x: thin-lens aperture radius (0 = pinhole), y: focus distance, metres; z: the spread
+                         // angle of one pixel, atan(2 tan(yfov / 2) / height), radians: the ray cones of texture
+                         // mip levels (docs/textures.md); w unused
     uvec4 image;         // x: width, y: height, z: light count, w: triangle count
     uvec4 options;       // x: seed, y: RS_FRAME_* flags, z: emitter count, w: instance count, 0 for a single-level
                          // BVH (nodes[0] the root over Triangle[]); > 0: nodes[0] is the top level over Instance[]
