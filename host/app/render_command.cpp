@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <functional>
 #include <iostream>
-#include <string_view>
 #include <unistd.h>
 
 #include "app/commands.h"
@@ -72,14 +71,11 @@ void apply_scene_settings(RenderOptions& o, const Scene& scene)
     }
 }
 
-// The renderer's buffers give the 4-wide nodes it uploaded, so that the tree is not collapsed a second time.
+// The renderer gives the count of 4-wide nodes it uploaded, so that the tree is not collapsed a second time.
 void print_stats(const PackedScene& packed, const Renderer& renderer)
 {
     const BvhStats& s = packed.bvh_stats;
-    std::size_t wide_nodes = 0;
-    for (const Renderer::DeviceBuffer& b : renderer.device_buffers())
-        if (std::string_view(b.name) == "nodes")
-            wide_nodes = std::size_t(b.bytes / sizeof(gpu::WideBvhNode));
+    const std::size_t wide_nodes = renderer.wide_node_count();
     std::fprintf(stderr,
                  "raystack: BVH over %zu triangles: built in %.3f s (%.2f Mtriangles/s), %zu nodes, %zu leaves, "
                  "leaf size %zu..%zu (mean %.2f), depth %zu, SAH cost %.2f (costs: inner node %g, 4-wide node %g); %zu 4-wide "

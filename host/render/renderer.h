@@ -76,6 +76,8 @@ public:
         std::uint64_t bytes;
     };
     std::vector<DeviceBuffer> device_buffers() const;
+    // The 4-wide BVH nodes uploaded (packed/device_bvh.h), so that `--stats` need not collapse the tree again.
+    std::size_t wide_node_count() const { return std::size_t(nodes_.size() / sizeof(gpu::WideBvhNode)); }
 
     // Pixel-samples one submission may hold, so that no submission runs long enough for a GPU watchdog.
     static constexpr std::uint32_t samples_per_submission = 1u << 18;
