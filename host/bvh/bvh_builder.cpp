@@ -1167,13 +1167,17 @@ Bvh build_binned(std::size_t count, BoxOf box_of, const BvhBuildOptions& options
                                 std::to_string(settings.max_leaf) + " (the traversal stack's bound)");
 
     // Large inputs: build the top levels here, then the subtrees below them in parallel. Subtrees of at
-    // most 1/32 of the input give enough pieces to balance uneven SAH splits across threads.
+    // most 1/32 of the input give enough pieces to balance uneven SAH splits across threads. With few
+    // threads, subtrees up to four per thread are deferred too, but only below the size that is binned on
+    // all threads: the top levels would otherwise build those nodes on this thread alone while the others
+    // wait. Where the top tree stops does not change the result: splice keeps the array depth first.
     const std::uint32_t n = root.end;
     if (pool && n >= kParallelMin) {
         std::vector<gpu::BvhNode> top;
         std::vector<Deferred> deferred;
         std::vector<Scratch> scratch(pool->size()); // per thread; the top levels use the caller's
-        build_subtree(refs, root, settings, top, n / 32, &deferred, pool, scratch[0]);
+        const std::uint32_t defer_size = std::max(n / 32, std::min(kParallelBinMin - 1, n / (4 * pool->size())));
+        build_subtree(refs, root, settings, top, defer_size, &deferred, pool, scratch[0]);
         build_deferred(refs, settings, deferred, *pool, scratch);
         bvh.nodes = splice(top, deferred, *pool);
     } else {
