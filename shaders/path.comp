@@ -16,15 +16,28 @@
 //
 // Media (KHR_materials_volume, lib/media.glsl): the path carries the stack of volumes it is inside; every
 // segment, shadow rays included, is attenuated by the innermost one's Beer-Lambert transmittance.
+//
+// Sampling (lib/sampler.glsl): every number a path draws has a fixed dimension, so that the low-discrepancy
+// sampler stratifies each decision across a pixel's samples: after the camera's, each scattering vertex
+// owns RS_DIMENSIONS_PER_VERTEX 2D dimensions.
+#define RS_INTEGRATOR_NUMBERS_DIMENSIONS
 
 #include "lib/clearcoat.glsl"
 #include "lib/media.glsl"
 #include "lib/next_event.glsl"
+#include "lib/sampler.glsl"
 #include "lib/surface.glsl"
 #include "lib/textures.glsl"
 #include "shared/bsdf.h"
-#include "shared/random.h"
 #include "shared/sampling.h"
+
+// A scattering vertex's dimensions, from its first (RS_DIMENSIONS_CAMERA + RS_DIMENSIONS_PER_VERTEX x the
+// vertex's index from 0).
+const uint RS_VERTEX_BSDF_DIRECTION = 0u; // the BSDF sample's direction (bsdf_sample u.yz)
+const uint RS_VERTEX_EMITTER = 1u;        // the emitter and the point on it (sample_emitter)
+const uint RS_VERTEX_CHOICES = 2u;        // x: which BSDF lobe (bsdf_sample u.x), y: Russian roulette
+const uint RS_VERTEX_ENVIRONMENT = 3u;    // the direction to the environment map
+const uint RS_DIMENSIONS_PER_VERTEX = 4u;
 
 // The native format's procedural checkerboard (layout.h Material::checker): in odd cubic cells of side
 // checker.w the base colour is checker.rgb; the point is taken a hair inside the surface, as whitted does
@@ -40,7 +53,7 @@ void apply_checker(inout Material m, Surface s)
         m.base_color.rgb = m.checker.rgb;
 }
 
-vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
+vec3 radiance(vec3 origin, vec3 direction, inout Sampler numbers, inout uint rays)
 {
     vec3 L = vec3(0.0);
     vec3 throughput = vec3(1.0);
@@ -96,13 +109,17 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
         b.coat_normal = normalize(to_local(p.frame, coat_normal));
         p.absorption_near = media.absorption;
         p.absorption_far = medium_beyond(media, m, s.material, s.front_face, s.geometric_normal, -s.geometric_normal).absorption;
+        uint vertex = RS_DIMENSIONS_CAMERA + RS_DIMENSIONS_PER_VERTEX * (segments - 1u);
+        vec2 choices = sampler_2d(numbers, vertex + RS_VERTEX_CHOICES);
         if (bsdf_has_non_delta(b)) {
-            L += throughput * (next_event_emitters(p, b, rng, rays) + next_event_environment(p, b, rng, rays) +
-                               next_event_punctual(p, b, rays));
+            L += throughput * next_event_emitters(p, b, sampler_2d(numbers, vertex + RS_VERTEX_EMITTER), rays);
+            if (environment_emits() && environment_has_map())
+                L += throughput * next_event_environment(p, b, sampler_2d(numbers, vertex + RS_VERTEX_ENVIRONMENT), rays);
+            L += throughput * next_event_punctual(p, b, rays);
         }
 
         BsdfSample bs;
-        vec3 u = vec3(rng_next(rng), rng_next(rng), rng_next(rng));
+        vec3 u = vec3(choices.x, sampler_2d(numbers, vertex + RS_VERTEX_BSDF_DIRECTION));
         if (!bsdf_sample(b, p.wo, u, bs))
             break;
         throughput *= bs.weight;
@@ -111,7 +128,7 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
         if (!(survival > 0.0))
             break;
         if (segments >= frame.path.y) {
-            if (rng_next(rng) >= survival)
+            if (choices.y >= survival)
                 break;
             throughput /= survival;
         }

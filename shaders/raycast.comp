@@ -7,11 +7,12 @@
 // the classic model, not energy-normalised: the path tracer is the physically based integrator.
 
 #include "lib/lights.glsl"
+#include "lib/sampler.glsl"
 #include "lib/surface.glsl"
 #include "lib/textures.glsl"
 #include "shared/ray_offset.h"
 
-vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
+vec3 radiance(vec3 origin, vec3 direction, inout Sampler numbers, inout uint rays)
 {
     ++rays;
     Hit hit;

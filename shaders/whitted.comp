@@ -19,6 +19,7 @@
 #include "lib/classic_shading.glsl"
 #include "lib/phong_lobe.glsl"
 #include "lib/ray_stack.glsl"
+#include "lib/sampler.glsl"
 #include "lib/stratify.glsl"
 #include "lib/textures.glsl"
 #include "shared/optics.h"
@@ -30,7 +31,7 @@ void count_dropped(uint n)
         atomicAdd(counters.dropped.y, 1u);
 }
 
-vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
+vec3 radiance(vec3 origin, vec3 direction, inout Sampler numbers, inout uint rays)
 {
     stack_size = 0u;
     stack_dropped = 0u;
@@ -56,7 +57,7 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
         }
         Surface s = surface_at(hit, ray.direction);
         Material m = material_at(s); // textures applied
-        L += ray.weight * local_term(s, m, classic_colors(m, s), ray.direction, rng, rays);
+        L += ray.weight * local_term(s, m, classic_colors(m, s), ray.direction, numbers.rng, rays);
         if (ray.depth >= max_depth)
             continue;
         vec3 k_refl = m.reflection.rgb;
@@ -148,7 +149,7 @@ vec3 radiance(vec3 origin, vec3 direction, inout uint rng, inout uint rays)
                 uint nx = strata_columns(count);
                 child.weight = ray.weight * w_refl / float(count);
                 for (uint i = 0u; i < count; ++i) {
-                    vec3 d = sample_phong_lobe(mirror, lobe, stratified_sample(i, count, nx, rng));
+                    vec3 d = sample_phong_lobe(mirror, lobe, stratified_sample(i, count, nx, numbers.rng));
                     if (dot(d, ng) <= 0.0)
                         continue; // below the surface: this share of the lobe is lost
                     child.direction = d;

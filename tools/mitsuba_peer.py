@@ -212,7 +212,7 @@ def convert_gltf(np, path, folder):
     return scene, camera
 
 
-def sensor(mi, np, camera, width, height, spp):
+def sensor(mi, np, camera, width, height, spp, sampler):
     world, yfov = camera
     origin = world[:3, 3]
     forward = world[:3, :3] @ np.array([0.0, 0.0, -1.0])  # glTF cameras look down local -Z, +Y up
@@ -225,7 +225,7 @@ def sensor(mi, np, camera, width, height, spp):
             "near_clip": 0.01,
             "film": {"type": "hdrfilm", "width": width, "height": height, "rfilter": {"type": "box"},
                      "pixel_format": "rgb"},
-            "sampler": {"type": "independent", "sample_count": spp}}
+            "sampler": {"type": sampler, "sample_count": spp}}
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -258,6 +258,9 @@ def main():
     parser.add_argument("--rr-depth", type=int, default=5, help="Mitsuba rr_depth (default 5)")
     parser.add_argument("--seed", type=int, default=1, help="seed of the first render; each render its own")
     parser.add_argument("--variant", default="llvm_ad_rgb")
+    parser.add_argument("--sampler", default="independent",
+                        choices=["independent", "stratified", "multijitter", "orthogonal", "ldsampler"],
+                        help="Mitsuba sampler (default independent, Mitsuba's own default)")
     parser.add_argument("--json", help="write the results here (default: stdout)")
     args = parser.parse_args()
     try:
@@ -290,7 +293,7 @@ def main():
         scene_dict, camera = convert_gltf(np, args.scene, folder)
         scene_dict["integrator"] = {"type": "path", "max_depth": args.max_depth, "rr_depth": args.rr_depth,
                                     "hide_emitters": False}
-        scene_dict["sensor"] = sensor(mi, np, camera, args.size, args.size, spps[0])
+        scene_dict["sensor"] = sensor(mi, np, camera, args.size, args.size, spps[0], args.sampler)
         start = time.perf_counter()
         scene = mi.load_dict(scene_dict)
         load_seconds = time.perf_counter() - start

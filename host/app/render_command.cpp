@@ -35,6 +35,7 @@ struct RenderOptions {
     bool validate = false;
     bool stats = false;
     std::string textures = "auto"; // --textures: render/texture_path.h
+    std::string sampler = "sobol";  // --sampler: TracingOptions::low_discrepancy (set from it by run_render)
     float exposure = 0.0f;
     std::string tonemap = "none";
     TracingOptions tracing;
@@ -59,6 +60,8 @@ void apply_scene_settings(RenderOptions& o, const Scene& scene)
     take("--min-contribution", o.tracing.min_contribution, r.min_contribution);
     take("--shadow-rays", o.tracing.shadow_rays, r.shadow_rays);
     take("--glossy-rays", o.tracing.glossy_rays, r.glossy_rays);
+    if (r.low_discrepancy && !o.given("--sampler"))
+        o.sampler = *r.low_discrepancy ? "sobol" : "independent";
     if (r.integrator && !o.given("--integrator")) {
         if (!is_integrator(*r.integrator)) {
             std::string names;
@@ -96,6 +99,12 @@ void print_stats(const PackedScene& packed, const Renderer& renderer)
                      i.blas_triangles, i.instanced_triangles, i.max_blas_depth, i.build_seconds);
     else
         std::fprintf(stderr, "raystack: instancing: none (no mesh is placed twice; a single-level BVH)\n");
+    const StorageWindows& w = renderer.storage_windows();
+    std::fprintf(stderr, "raystack: nodes and triangles: %s\n",
+                 w.uniform_arrays ? "uniform buffers (a CPU device and arrays within maxUniformBufferRange, "
+                                    "shaders/shared/storage_windows.h)"
+                 : w.windowed     ? "storage buffers, in windows of maxStorageBufferRange"
+                                  : "storage buffers");
 }
 
 // Every device buffer the renderer holds, so that memory against one copy of each mesh shows.
@@ -142,6 +151,7 @@ int run_render(RenderOptions o)
         PackedScene packed = pack_scene(scene);
         glm::uvec2 size = image_size(o.width, o.height, *scene.camera);
         std::uint32_t width = size.x, height = size.y;
+        o.tracing.low_discrepancy = o.sampler == "sobol";
         gpu::FrameParams frame = make_frame_params(*scene.camera, packed, width, height, o.seed, o.spp > 1, o.tracing);
 
         VulkanContext context({o.validate, o.device});
@@ -227,6 +237,11 @@ Command add_render_command(CLI::App& app)
         ->capture_default_str();
     sub->add_option("--glossy-rays", o->tracing.glossy_rays, "whitted: rays around the mirror direction at a glossy camera-ray hit")
         ->check(CLI::Range(1u, 1024u))
+        ->capture_default_str();
+    sub->add_option("--sampler", o->sampler,
+                    "path: where a path's random numbers come from: Owen-scrambled Sobol points (sobol) or "
+                    "independent numbers (independent); default: the scene file's, else sobol")
+        ->check(CLI::IsMember({"sobol", "independent"}))
         ->capture_default_str();
     sub->add_option("--device", o->device, "Index of the Vulkan device to use (see raystack info)");
     sub->add_flag("--validate", o->validate, "Enable the Vulkan validation layers; any message fails the render");

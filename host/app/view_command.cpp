@@ -27,6 +27,10 @@ Command add_view_command(CLI::App& app)
     sub->add_option("--integrator", o->integrator, "Integrator (default: the scene file's, else raycast; the overlay switches it)")
         ->check(CLI::IsMember(names));
     sub->add_option("--seed", o->seed, "Seed of the random numbers (default: the scene file's, else 0; same seed, same image as render)");
+    auto sampler = std::make_shared<std::string>();
+    sub->add_option("--sampler", *sampler,
+                    "path: Owen-scrambled Sobol points (sobol) or independent numbers (default: the scene file's, else sobol)")
+        ->check(CLI::IsMember({"sobol", "independent"}));
     sub->add_option("--device", o->device, "Index of the Vulkan device to use (see raystack info)");
     sub->add_flag("--validate", o->validate, "Enable the Vulkan validation layers; any message makes the exit code 1");
     sub->add_option("--max-depth", o->max_depth, "whitted: bounces after the camera ray (default: the scene file's, else 5)")
@@ -52,7 +56,9 @@ Command add_view_command(CLI::App& app)
         ->capture_default_str();
     sub->add_option("--screenshot-dir", o->screenshot_dir, "Folder for screenshots (P)")->capture_default_str();
     sub->add_flag("--log-frames", o->log_frames, "For scripts: one line per frame on stdout (spp, sizes, restarts)");
-    return {sub, [o, vsync, no_overlay]() {
+    return {sub, [o, vsync, no_overlay, sampler]() {
+        if (!sampler->empty())
+            o->low_discrepancy = *sampler == "sobol";
         o->vsync = *vsync == "on";
         o->overlay = !*no_overlay;
         return run_viewer(*o, std::cout, std::cerr);

@@ -478,7 +478,10 @@ void Suite::bench_scene(const BenchScene& scene)
             gpu->trace(batch.any_hit); // warm-up: first-use costs stay out of the figures
             f.gpu = measure_rate(plan_.trace_repeats, mrays, [&] { return gpu->trace(batch.any_hit); });
             gpu_hits = gpu->hits();
-            record("raystack-gpu", 0, f.gpu);
+            json j = what;
+            j.update({{"tracer", "raystack-gpu"}, {"threads", 0},
+                      {"uniform_arrays", gpu->storage_windows().uniform_arrays}}); // render/storage_windows.h
+            report_.add(j, f.gpu);
         } else {
             f.gpu_skipped = true;
         }

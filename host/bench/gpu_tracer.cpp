@@ -70,7 +70,7 @@ gpu::FrameParams frame_for(const TracedScene& scene)
 template <class T>
 Buffer windowed(const VulkanContext& context, std::span<const T> values, VkBufferUsageFlags extra_usage = 0)
 {
-    return make_device_buffer(context, std::as_bytes(values), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | extra_usage);
+    return make_device_buffer(context, std::as_bytes(values), scene_array_usage | extra_usage);
 }
 
 } // namespace
@@ -92,9 +92,8 @@ GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, Tra
     const gpu::FrameParams frame = frame_for(scene);
     upload(context_, frame_, std::as_bytes(std::span(&frame, 1)));
     const bool ray_query = backend == TraceBackend::ray_query;
-    std::vector<VkDescriptorType> bindings(ray_query ? gpu::RS_RAY_QUERY_TRACE_BINDING_COUNT : gpu::RS_TRACE_BINDING_COUNT,
-                                           VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    bindings[gpu::RS_BINDING_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    std::vector<VkDescriptorType> bindings =
+        scene_descriptor_types(ray_query ? gpu::RS_RAY_QUERY_TRACE_BINDING_COUNT : gpu::RS_TRACE_BINDING_COUNT);
     if (ray_query) {
         blas_ = std::make_unique<AccelerationStructure>(AccelerationStructure::bottom_level(
             context, triangles_, std::uint32_t(scene.triangles.size()), kVertexStride));
@@ -109,11 +108,10 @@ GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, Tra
                                                   specialization_with(traversal_specialization(scene.triangles, 0), windows_), 0u,
                                                   storage_window_descriptor_counts(std::uint32_t(bindings.size())));
     for (std::uint32_t b = 0; b < gpu::RS_BINDING_COUNT; ++b)
-        if (b != gpu::RS_BINDING_FRAME)
+        if (bindings[b] == VK_DESCRIPTOR_TYPE_STORAGE_BUFFER)
             pipeline_->bind_buffer(b, unused_);
     pipeline_->bind_buffer(gpu::RS_BINDING_FRAME, frame_);
-    bind_storage_windows(*pipeline_, gpu::RS_BINDING_NODES, nodes_, sizeof(gpu::WideBvhNode), windows_.node_shift);
-    bind_storage_windows(*pipeline_, gpu::RS_BINDING_TRIANGLES, triangles_, sizeof(gpu::Triangle), windows_.primitive_shift);
+    bind_scene_arrays(*pipeline_, windows_, nodes_, triangles_);
     if (ray_query)
         pipeline_->bind_acceleration_structure(gpu::RS_BINDING_TRACE_TLAS, tlas_->handle());
     set_rays({});

@@ -148,6 +148,7 @@ struct Throughput {
     double rays_per_sample = 0.0;
     RenderCounts counts;
     bool timestamps = false;
+    bool uniform_arrays = false; // nodes and triangles read from uniform buffers (render/storage_windows.h)
 };
 
 // The scene packed as the renderer packs it, or with the BVH costs the command line gives instead.
@@ -197,6 +198,7 @@ Throughput measure_throughput(const VulkanContext& context, const Camera& camera
     t.samples_per_second = summarise(gpu_rates);
     t.wall_samples_per_second = summarise(wall_rates);
     t.counts = renderer.counts();
+    t.uniform_arrays = renderer.storage_windows().uniform_arrays;
     t.rays_per_sample = double(t.counts.rays - rays_start) / (samples * repeats);
     return t;
 }
@@ -210,11 +212,13 @@ struct CurvePoint {
 
 struct Curve {
     std::string renderer;
+    std::string tracer; // the JSON records' "tracer"
     std::vector<CurvePoint> points;
     Measurement samples_per_second;      // the figure compared with the peer (wall clock for both)
     Measurement gpu_samples_per_second;  // raystack only
     std::string timing;
     RenderCounts counts;
+    bool uniform_arrays = false;
     std::vector<ErrorPoint> error_points() const
     {
         std::vector<ErrorPoint> e;
@@ -227,13 +231,16 @@ struct Curve {
 // One progressive render, its error against the reference measured at each checkpoint; samples/s per
 // batch of the renderer (a submission of a few samples per pixel).
 Curve render_curve(const VulkanContext& context, const Scene& scene, const PackedScene& packed, std::uint32_t size,
-                   const std::vector<std::uint32_t>& checkpoints, const Image& reference)
+                   const std::vector<std::uint32_t>& checkpoints, const Image& reference, bool low_discrepancy)
 {
-    const gpu::FrameParams frame = make_frame_params(*scene.camera, packed, size, size, kSeed, true);
+    TracingOptions sampling;
+    sampling.low_discrepancy = low_discrepancy;
+    const gpu::FrameParams frame = make_frame_params(*scene.camera, packed, size, size, kSeed, true, sampling);
     Renderer renderer(context, packed, "path", frame);
     warm_up(renderer, frame);
     Curve curve;
-    curve.renderer = "raystack";
+    curve.renderer = low_discrepancy ? "raystack" : "raystack-independent";
+    curve.tracer = low_discrepancy ? "raystack-gpu" : "raystack-gpu-independent";
     std::vector<double> gpu_rates, wall_rates;
     double wall_total = 0.0;
     std::uint32_t done = 0;
@@ -268,6 +275,7 @@ Curve render_curve(const VulkanContext& context, const Scene& scene, const Packe
     curve.gpu_samples_per_second = summarise(gpu_rates);
     curve.timing = "wall clock around each batch of dispatches";
     curve.counts = renderer.counts();
+    curve.uniform_arrays = renderer.storage_windows().uniform_arrays;
     return curve;
 }
 
@@ -324,6 +332,7 @@ std::optional<Curve> mitsuba_curve(const std::string& python, const fs::path& gl
         fs::remove(output, e);
         Curve curve;
         curve.renderer = doc.at("renderer").get<std::string>();
+        curve.tracer = "mitsuba";
         for (const json& p : doc.at("points")) {
             CurvePoint c;
             c.spp = p.at("spp").get<std::uint32_t>();
@@ -352,7 +361,7 @@ std::optional<Curve> mitsuba_curve(const std::string& python, const fs::path& gl
 void print_curve(std::ostream& out, const Curve& curve, std::uint32_t size)
 {
     for (const CurvePoint& p : curve.points) {
-        out << "  " << pad(curve.renderer == "raystack" ? "raystack" : "mitsuba", 10) << pad(std::to_string(p.spp), 6)
+        out << "  " << pad(curve.tracer == "mitsuba" ? "mitsuba" : curve.renderer, 22) << pad(std::to_string(p.spp), 6)
             << pad(fixed(p.wall_seconds, 2), 10) << pad(general(p.metrics.relmse), 12) << pad(general(p.metrics.rmse), 11)
             << pad(general(p.metrics.mae), 11) << pad(fixed(p.metrics.lum_ratio, 4), 10);
         if (size == 256)
@@ -363,8 +372,10 @@ void print_curve(std::ostream& out, const Curve& curve, std::uint32_t size)
     }
 }
 
-void record_curve(Report& report, const json& base, const Curve& curve, const std::string& tracer)
+void record_curve(Report& report, const json& base, const Curve& curve)
 {
+    const std::string& tracer = curve.tracer;
+    const bool ours = tracer != "mitsuba";
     for (const CurvePoint& p : curve.points) {
         json j = base;
         j.update({{"kind", "path_tracer"},
@@ -377,7 +388,7 @@ void record_curve(Report& report, const json& base, const Curve& curve, const st
                   {"mae", p.metrics.mae},
                   {"lum_ratio", p.metrics.lum_ratio},
                   {"nonfinite", p.metrics.nonfinite}});
-        if (tracer == "raystack-gpu")
+        if (ours)
             j["gpu_seconds"] = p.gpu_seconds;
         report.add(j);
     }
@@ -385,7 +396,7 @@ void record_curve(Report& report, const json& base, const Curve& curve, const st
     j.update({{"kind", "path_tracer"}, {"what", "samples_per_second"}, {"tracer", tracer}, {"unit", "samples/s"},
               {"timing", curve.timing}});
     report.add(j, curve.samples_per_second);
-    if (tracer == "raystack-gpu") {
+    if (ours) {
         j["timing"] = "GPU timestamps around each batch of dispatches";
         report.add(j, curve.gpu_samples_per_second);
     }
@@ -436,6 +447,7 @@ void throughput_part(const VulkanContext& context, const PathPlan& plan, const P
             json gpu = base;
             gpu["timing"] = t.timestamps ? "GPU timestamps" : "wall clock (no timestamps on this device)";
             gpu["rays_per_sample"] = t.rays_per_sample;
+            gpu["uniform_arrays"] = t.uniform_arrays;
             gpu["truncated_invocations"] = t.counts.truncated_invocations;
             gpu["nonfinite_samples"] = t.counts.nonfinite_samples;
             report.add(gpu, t.samples_per_second);
@@ -503,7 +515,10 @@ void end_to_end_part(const VulkanContext& context, const PathPlan& plan, const P
     base["triangles"] = packed.triangles.size();
     base["traversal_cost"] = packed.bvh_options.traversal_cost;
     base["wide_node_cost"] = packed.bvh_options.wide_node_cost;
-    const Curve ours = render_curve(context, scene, packed, size, plan.checkpoints, reference);
+    // raystack with its default sampler, and with independent numbers as Mitsuba's peer run uses: the
+    // ratio of the two is what the sampler alone gains.
+    const std::vector<Curve> ours{render_curve(context, scene, packed, size, plan.checkpoints, reference, true),
+                                  render_curve(context, scene, packed, size, plan.checkpoints, reference, false)};
 
     std::string python = options.mitsuba_python;
     if (python.empty())
@@ -516,21 +531,53 @@ void end_to_end_part(const VulkanContext& context, const PathPlan& plan, const P
         peer = mitsuba_curve(python, gltf, reference_file, size, plan.checkpoints, why);
     }
 
-    out << "  " << pad("renderer", 10) << pad("spp", 6) << pad("seconds", 10) << pad("relMSE", 12) << pad("RMSE", 11)
+    out << "  " << pad("renderer", 22) << pad("spp", 6) << pad("seconds", 10) << pad("relMSE", 12) << pad("RMSE", 11)
         << pad("MAE", 11) << pad("lum ratio", 10) << (size == 256 ? "Mitsuba's relMSE at this spp (README table x 64/spp)" : "")
         << "\n";
-    print_curve(out, ours, size);
+    for (const Curve& curve : ours)
+        print_curve(out, curve, size);
     if (peer)
         print_curve(out, *peer, size);
-    out << "  raystack: " << format_measurement(scaled(ours.samples_per_second, 1e-6), 4) << " Msamples/s ("
-        << ours.timing << "; GPU timestamps: " << format_measurement(scaled(ours.gpu_samples_per_second, 1e-6), 4) << ")\n";
-    if (ours.counts.truncated_invocations || ours.counts.nonfinite_samples)
-        out << "    warning: " << ours.counts.truncated_invocations << " sample loops cut short by the driver, "
-            << ours.counts.nonfinite_samples << " NaN/Inf samples dropped\n";
-    json ours_base = base;
-    ours_base["truncated_invocations"] = ours.counts.truncated_invocations;
-    ours_base["nonfinite_samples"] = ours.counts.nonfinite_samples;
-    record_curve(report, ours_base, ours, "raystack-gpu");
+    for (const Curve& curve : ours) {
+        out << "  " << curve.renderer << ": " << format_measurement(scaled(curve.samples_per_second, 1e-6), 4)
+            << " Msamples/s (" << curve.timing << "; GPU timestamps: "
+            << format_measurement(scaled(curve.gpu_samples_per_second, 1e-6), 4) << ")\n";
+        if (curve.counts.truncated_invocations || curve.counts.nonfinite_samples)
+            out << "    warning: " << curve.counts.truncated_invocations << " sample loops cut short by the driver, "
+                << curve.counts.nonfinite_samples << " NaN/Inf samples dropped\n";
+        json curve_base = base;
+        curve_base["sampler"] = &curve == &ours[0] ? "sobol" : "independent";
+        curve_base["uniform_arrays"] = curve.uniform_arrays;
+        curve_base["truncated_invocations"] = curve.counts.truncated_invocations;
+        curve_base["nonfinite_samples"] = curve.counts.nonfinite_samples;
+        record_curve(report, curve_base, curve);
+    }
+
+    // The samples/s ratio of two curves at equal relMSE, printed and recorded as `what`.
+    auto compare = [&](const Curve& a, const Curve& b, const std::string& what, const std::string& label) {
+        const double raw = a.samples_per_second.median / std::max(b.samples_per_second.median, 1e-12);
+        json ratio = base;
+        ratio.update({{"kind", "ratio"}, {"what", "path samples/s " + what}, {"value", raw}});
+        report.add(ratio);
+        out << "  " << label << ": samples/s " << fixed(raw, 3) << "x";
+        const auto equal = equal_error_ratio(a.error_points(), a.samples_per_second.median, b.error_points(),
+                                             b.samples_per_second.median);
+        json j = base;
+        j.update({{"kind", "ratio"}, {"what", "path samples/s at equal relMSE " + what}});
+        if (!equal) {
+            out << "; at equal relMSE: the two error curves do not overlap\n";
+            j["status"] = "no-overlap";
+            report.add(j);
+            return;
+        }
+        j.update({{"value", equal->value}, {"min", equal->min}, {"max", equal->max}, {"relmse_low", equal->error_low},
+                  {"relmse_high", equal->error_high}, {"samples_ratio", equal->samples_ratio}});
+        report.add(j);
+        out << "; at equal relMSE " << fixed(equal->value, 3) << "x (" << fixed(equal->min, 3) << ".." << fixed(equal->max, 3)
+            << " over relMSE " << general(equal->error_low) << ".." << general(equal->error_high) << "; the second needs "
+            << fixed(equal->samples_ratio, 3) << "x the first's samples for the same error)\n";
+    };
+    compare(ours[0], ours[1], "sobol/independent", "raystack sobol/independent");
 
     if (!peer) {
         const std::string note = python.empty() ? std::string("not available (") + kMitsubaHowTo + ")" : "failed: " + why;
@@ -545,31 +592,11 @@ void end_to_end_part(const VulkanContext& context, const PathPlan& plan, const P
         << peer->timing << ")\n";
     json peer_base = base;
     peer_base["renderer"] = peer->renderer;
-    record_curve(report, peer_base, *peer, "mitsuba");
-
-    const double raw = ours.samples_per_second.median / std::max(peer->samples_per_second.median, 1e-12);
-    json ratio = base;
-    ratio.update({{"kind", "ratio"}, {"what", "path samples/s raystack/mitsuba"}, {"value", raw}});
-    report.add(ratio);
-    out << "  raystack/Mitsuba: samples/s " << fixed(raw, 3) << "x";
-    const auto equal = equal_error_ratio(ours.error_points(), ours.samples_per_second.median, peer->error_points(),
-                                         peer->samples_per_second.median);
-    if (equal) {
-        json j = base;
-        j.update({{"kind", "ratio"}, {"what", "path samples/s at equal relMSE raystack/mitsuba"}, {"value", equal->value},
-                  {"min", equal->min}, {"max", equal->max}, {"relmse_low", equal->error_low},
-                  {"relmse_high", equal->error_high}, {"samples_ratio_mitsuba_over_raystack", equal->samples_ratio}});
-        report.add(j);
-        out << "; at equal relMSE " << fixed(equal->value, 3) << "x (" << fixed(equal->min, 3) << ".." << fixed(equal->max, 3)
-            << " over relMSE " << general(equal->error_low) << ".." << general(equal->error_high) << "; Mitsuba needs "
-            << fixed(equal->samples_ratio, 3) << "x raystack's samples for the same error); issue 7's target: at least "
-               "0.25x, 1x the goal\n";
-    } else {
-        out << "; at equal relMSE: the two error curves do not overlap\n";
-        json j = base;
-        j.update({{"kind", "ratio"}, {"what", "path samples/s at equal relMSE raystack/mitsuba"}, {"status", "no-overlap"}});
-        report.add(j);
-    }
+    peer_base["sampler"] = "independent";
+    record_curve(report, peer_base, *peer);
+    // Issue 7's figure is raystack as it renders by default against Mitsuba as tools/mitsuba_peer.py runs it.
+    compare(ours[0], *peer, "raystack/mitsuba", "raystack/Mitsuba (issue 7's target: at least 0.25x, 1x the goal)");
+    compare(ours[1], *peer, "raystack-independent/mitsuba", "raystack-independent/Mitsuba (both independent)");
 }
 
 } // namespace

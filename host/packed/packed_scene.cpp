@@ -245,7 +245,9 @@ gpu::FrameParams make_frame_params(const Camera& camera, const PackedScene& pack
     f.ambient = glm::vec4(1.0f, 1.0f, 1.0f, 0.0f);
     f.lens = glm::vec4(camera.aperture_radius, camera.focus_distance, std::atan(2.0f * tan_half / float(std::max(height, 1u))), 0.0f);
     f.image = glm::uvec4(width, height, std::uint32_t(packed.lights.size()), std::uint32_t(packed.triangles.size()));
-    f.options = glm::uvec4(seed, jitter ? gpu::RS_FRAME_JITTER : 0u, std::uint32_t(packed.emitters.size()),
+    f.options = glm::uvec4(seed,
+                           (jitter ? gpu::RS_FRAME_JITTER : 0u) | (tracing.low_discrepancy ? gpu::RS_FRAME_LOW_DISCREPANCY : 0u),
+                           std::uint32_t(packed.emitters.size()),
                            std::uint32_t(packed.instancing.instances));
     f.environment = glm::vec4(packed.environment, 0.0f);
     f.tracing = glm::uvec4(tracing.max_depth, tracing.shadow_rays, tracing.glossy_rays, 0u);

@@ -31,11 +31,13 @@ Buffer storage_buffer(const VulkanContext& context, const std::vector<T>& values
 }
 
 // The per-node and per-primitive arrays: plan_storage_windows checked their sizes, and they are bound as
-// windows of at most maxStorageBufferRange each (render/storage_windows.h).
+// windows of at most maxStorageBufferRange each (render/storage_windows.h); the nodes and triangles may be
+// bound as uniform arrays too (scene_array_usage).
 template <class T>
-Buffer windowed_buffer(const VulkanContext& context, const std::vector<T>& values)
+Buffer windowed_buffer(const VulkanContext& context, const std::vector<T>& values,
+                       VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT)
 {
-    return make_device_buffer(context, std::as_bytes(std::span(values)), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    return make_device_buffer(context, std::as_bytes(std::span(values)), usage);
 }
 
 std::vector<std::byte> zeros(std::size_t n) { return std::vector<std::byte>(n, std::byte{0}); }
@@ -63,8 +65,8 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
       windows_(plan_storage_windows(context, device.nodes.size(),
                                     std::max({scene.triangles.size(), scene.shading.size(), scene.texcoords.size()}),
                                     window_caps)),
-      nodes_(windowed_buffer(context, device.nodes)),
-      triangles_(windowed_buffer(context, scene.triangles)),
+      nodes_(windowed_buffer(context, device.nodes, scene_array_usage)),
+      triangles_(windowed_buffer(context, scene.triangles, scene_array_usage)),
       shading_(windowed_buffer(context, scene.shading)),
       materials_(storage_buffer(context, scene.materials, "materials")),
       lights_(storage_buffer(context, scene.lights, "lights")),
@@ -82,8 +84,7 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
     if (!is_integrator(integrator))
         throw GpuError("unknown integrator '" + integrator + "'");
     max_samples_per_dispatch_ = samples_per_dispatch(integrator, scene);
-    std::vector<VkDescriptorType> bindings(gpu::RS_BINDING_COUNT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    bindings[gpu::RS_BINDING_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    const std::vector<VkDescriptorType> bindings = scene_descriptor_types(gpu::RS_BINDING_COUNT);
     // The bindless path runs the shaders' second build (RS_BINDLESS_TEXTURES, cmake/EmbedShaders.cmake), which
     // declares the descriptor-indexing capabilities a device without them must never be given.
     pipeline_ = std::make_unique<ComputePipeline>(
@@ -94,8 +95,7 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
     if (bindless_)
         pipeline_->bind_sampled_images(bindless_->descriptors());
     pipeline_->bind_buffer(gpu::RS_BINDING_FRAME, frame_buffer_);
-    bind_storage_windows(*pipeline_, gpu::RS_BINDING_NODES, nodes_, sizeof(gpu::WideBvhNode), windows_.node_shift);
-    bind_storage_windows(*pipeline_, gpu::RS_BINDING_TRIANGLES, triangles_, sizeof(gpu::Triangle), windows_.primitive_shift);
+    bind_scene_arrays(*pipeline_, windows_, nodes_, triangles_);
     bind_storage_windows(*pipeline_, gpu::RS_BINDING_SHADING, shading_, sizeof(gpu::TriangleShading), windows_.primitive_shift);
     pipeline_->bind_buffer(gpu::RS_BINDING_MATERIALS, materials_);
     pipeline_->bind_buffer(gpu::RS_BINDING_LIGHTS, lights_);

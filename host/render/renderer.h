@@ -66,6 +66,7 @@ public:
     const Buffer& accumulation() const { return *accumulation_; }
     double gpu_seconds() const { return gpu_seconds_; }
     TexturePath texture_path() const { return texture_path_; } // buffers or bindless, as resolved
+    const StorageWindows& storage_windows() const { return windows_; } // how the nodes and primitives are bound
     const BindlessTextures* bindless_textures() const { return bindless_.get(); } // null on the buffer path
 
     Image mean() const; // the accumulated mean radiance per pixel

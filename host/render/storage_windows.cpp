@@ -27,6 +27,8 @@ struct Limits {
     std::uint64_t range = 0;          // maxStorageBufferRange
     std::uint64_t alignment = 0;      // minStorageBufferOffsetAlignment
     std::uint64_t allocation = 0;     // maxMemoryAllocationSize (Vulkan 1.1 core, VkPhysicalDeviceMaintenance3Properties)
+    std::uint64_t uniform_range = 0;  // maxUniformBufferRange
+    std::uint32_t uniform_buffers = 0; // maxPerStageDescriptorUniformBuffers
 };
 
 Limits limits_of(const VulkanContext& context)
@@ -34,8 +36,9 @@ Limits limits_of(const VulkanContext& context)
     VkPhysicalDeviceMaintenance3Properties m3{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
     VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &m3};
     vkGetPhysicalDeviceProperties2(context.physical_device(), &props);
-    return {props.properties.limits.maxStorageBufferRange, std::max<VkDeviceSize>(props.properties.limits.minStorageBufferOffsetAlignment, 1),
-            m3.maxMemoryAllocationSize};
+    const VkPhysicalDeviceLimits& l = props.properties.limits;
+    return {l.maxStorageBufferRange, std::max<VkDeviceSize>(l.minStorageBufferOffsetAlignment, 1), m3.maxMemoryAllocationSize,
+            l.maxUniformBufferRange, l.maxPerStageDescriptorUniformBuffers};
 }
 
 // log2 of the most elements of `element_bytes` a window of at most `bytes` holds, a power of two so that the
@@ -81,6 +84,9 @@ std::vector<std::uint32_t> specialization_with(std::vector<std::uint32_t> traver
     traversal[gpu::RS_SPEC_WINDOWED] = windows.windowed ? 1u : 0u;
     traversal[gpu::RS_SPEC_NODE_WINDOW_SHIFT] = windows.node_shift;
     traversal[gpu::RS_SPEC_PRIMITIVE_WINDOW_SHIFT] = windows.primitive_shift;
+    traversal[gpu::RS_SPEC_UNIFORM_ARRAYS] = windows.uniform_arrays ? 1u : 0u;
+    traversal[gpu::RS_SPEC_UNIFORM_NODE_COUNT] = windows.uniform_nodes;
+    traversal[gpu::RS_SPEC_UNIFORM_TRIANGLE_COUNT] = windows.uniform_triangles;
     return traversal;
 }
 
@@ -97,7 +103,36 @@ StorageWindows plan_storage_windows(const VulkanContext& context, std::uint64_t 
     check_array(context, limits, nodes, sizeof(gpu::WideBvhNode), w.node_shift, "BVH nodes");
     check_array(context, limits, primitives, sizeof(gpu::Triangle), w.primitive_shift, "triangles");
     w.windowed = nodes > (std::uint64_t(1) << w.node_shift) || primitives > (std::uint64_t(1) << w.primitive_shift);
+    // The frame's uniform buffer and the two arrays'.
+    w.uniform_arrays = caps.uniform_arrays && !w.windowed && context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU &&
+                       limits.uniform_buffers >= 3 && nodes > 0 && primitives > 0 &&
+                       nodes * sizeof(gpu::WideBvhNode) <= limits.uniform_range &&
+                       primitives * sizeof(gpu::Triangle) <= limits.uniform_range;
+    if (w.uniform_arrays) {
+        w.uniform_nodes = std::uint32_t(nodes);
+        w.uniform_triangles = std::uint32_t(primitives);
+    }
     return w;
+}
+
+std::vector<VkDescriptorType> scene_descriptor_types(std::uint32_t binding_count)
+{
+    std::vector<VkDescriptorType> types(binding_count, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
+    for (std::uint32_t b : {gpu::RS_BINDING_FRAME, gpu::RS_BINDING_NODES_UNIFORM, gpu::RS_BINDING_TRIANGLES_UNIFORM})
+        types.at(b) = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    return types;
+}
+
+void bind_scene_arrays(ComputePipeline& pipeline, const StorageWindows& windows, const Buffer& nodes, const Buffer& triangles)
+{
+    bind_storage_windows(pipeline, gpu::RS_BINDING_NODES, nodes, sizeof(gpu::WideBvhNode), windows.node_shift);
+    bind_storage_windows(pipeline, gpu::RS_BINDING_TRIANGLES, triangles, sizeof(gpu::Triangle), windows.primitive_shift);
+    // Exactly the shader's blocks, uniform_nodes and uniform_triangles elements (the stand-in's single element
+    // is never read: the kernel is specialised not to).
+    pipeline.bind_buffer_range(gpu::RS_BINDING_NODES_UNIFORM, 0, nodes, 0,
+                               std::min<VkDeviceSize>(nodes.size(), VkDeviceSize(windows.uniform_nodes) * sizeof(gpu::WideBvhNode)));
+    pipeline.bind_buffer_range(gpu::RS_BINDING_TRIANGLES_UNIFORM, 0, triangles, 0,
+                               std::min<VkDeviceSize>(triangles.size(), VkDeviceSize(windows.uniform_triangles) * sizeof(gpu::Triangle)));
 }
 
 void bind_storage_windows(ComputePipeline& pipeline, std::uint32_t binding, const Buffer& buffer, std::size_t element_bytes,

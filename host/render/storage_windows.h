@@ -17,16 +17,23 @@
 namespace rs {
 
 // Caps on the windows below the device's maxStorageBufferRange, in bytes per window (0: no cap), so that tests
-// see a small scene span several windows of each array.
+// see a small scene span several windows of each array; and whether the uniform arrays may be used.
 struct StorageWindowCaps {
     std::uint64_t node_bytes = 0;
     std::uint64_t primitive_bytes = 0;
+    bool uniform_arrays = true; // false: never (tests, and the bench's side-by-side)
 };
 
 struct StorageWindows {
     std::uint32_t node_shift = 0;      // log2 of the WideBvhNodes per window
     std::uint32_t primitive_shift = 0; // log2 of the primitives per window (Triangle, TriangleShading, TriangleTexcoords)
     bool windowed = false;             // some array spans more than one window
+    // The nodes and triangles are read from uniform buffers (shared/storage_windows.h, "Uniform arrays"):
+    // a CPU device, the arrays unwindowed and within maxUniformBufferRange, and uniform-buffer descriptors
+    // to spare. The counts size the shader's blocks (1 when unused).
+    bool uniform_arrays = false;
+    std::uint32_t uniform_nodes = 1;
+    std::uint32_t uniform_triangles = 1;
 };
 
 // The kernel's specialization constants: traversal_specialization's values (IDs 0 .. RS_SPEC_COUNT - 1,
@@ -50,5 +57,15 @@ void bind_storage_windows(ComputePipeline& pipeline, std::uint32_t binding, cons
 // Descriptor counts per binding for ComputePipeline: RS_STORAGE_WINDOWS at the four windowed bindings of
 // shared/layout.h, 1 elsewhere, for a set of `binding_count` bindings.
 std::vector<std::uint32_t> storage_window_descriptor_counts(std::uint32_t binding_count);
+
+// Descriptor types for a set of `binding_count` bindings that includes shared/layout.h's: storage buffers
+// but for the frame's and the uniform arrays' uniform buffers.
+std::vector<VkDescriptorType> scene_descriptor_types(std::uint32_t binding_count);
+
+// Binds the nodes and triangles: their windows, and the uniform-array bindings (the arrays where
+// windows.uniform_arrays is set, else a stand-in range of the same buffers that is never read). The buffers
+// need VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT besides the storage bit (scene_array_usage).
+void bind_scene_arrays(ComputePipeline& pipeline, const StorageWindows& windows, const Buffer& nodes, const Buffer& triangles);
+inline constexpr VkBufferUsageFlags scene_array_usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT;
 
 } // namespace rs

@@ -351,7 +351,7 @@ private:
     void read_render(const Value& v)
     {
         v.only_keys({"integrator", "width", "height", "spp", "seed", "max_depth", "min_contribution", "shadow_rays",
-                     "glossy_rays"});
+                     "glossy_rays", "sampler"});
         RenderSettings& r = scene_.render;
         if (v.has("integrator")) {
             r.integrator = v["integrator"].string();
@@ -374,6 +374,12 @@ private:
             r.shadow_rays = v["shadow_rays"].integer(1, 1024);
         if (v.has("glossy_rays"))
             r.glossy_rays = v["glossy_rays"].integer(1, 1024);
+        if (v.has("sampler")) {
+            const std::string sampler = v["sampler"].string();
+            if (sampler != "sobol" && sampler != "independent")
+                v["sampler"].fail("expected \"sobol\" or \"independent\", not \"" + sampler + "\"");
+            r.low_discrepancy = sampler == "sobol";
+        }
     }
 
     void read_environment(const Value& v)

@@ -175,6 +175,7 @@ struct RenderSettings {
     std::optional<float> min_contribution;
     std::optional<std::uint32_t> shadow_rays;
     std::optional<std::uint32_t> glossy_rays;
+    std::optional<bool> low_discrepancy; // "sampler": "sobol" (true) or "independent"
 };
 
 struct Bounds {

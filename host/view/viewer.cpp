@@ -171,6 +171,7 @@ Viewer::Viewer(const ViewerOptions& options, std::ostream& out, std::ostream& er
     tracing_.min_contribution = r.min_contribution.value_or(tracing_.min_contribution);
     tracing_.shadow_rays = r.shadow_rays.value_or(tracing_.shadow_rays);
     tracing_.glossy_rays = r.glossy_rays.value_or(tracing_.glossy_rays);
+    tracing_.low_discrepancy = options.low_discrepancy.value_or(r.low_discrepancy.value_or(tracing_.low_discrepancy));
     scene_ = loaded_;
     complete_scene(scene_, err, light_sources(integrator));
     file_camera_ = *scene_.camera;

@@ -25,6 +25,7 @@ struct ViewerOptions {
     std::optional<std::uint32_t> device;
     bool validate = false;
     std::optional<std::uint32_t> max_depth; // default: TracingOptions's
+    std::optional<bool> low_discrepancy;    // path's sampler (--sampler); default: the scene file's, else Sobol
     float exposure = 0.0f;
     std::string tonemap = "none";
     std::uint32_t samples_per_frame = 1;

@@ -5,7 +5,7 @@
 #define RAYSTACK_LIB_CAMERA_GLSL
 
 #include "lib/bindings.glsl"
-#include "shared/random.h"
+#include "lib/sampler.glsl"
 #include "shared/sampling.h"
 
 // Unit direction through image position `pixel` (continuous, in pixels).
@@ -19,16 +19,14 @@ vec3 camera_direction(vec2 pixel)
 // the aperture radius, > 0) from a point uniform on the lens disk towards where the pinhole ray meets the
 // plane in focus, FrameParams::lens.y in front of the lens along the view direction (pbrt-v4 section
 // 5.2.3). The pinhole draws no random numbers, so its images do not change with the lens code.
-void camera_ray(vec2 pixel, inout uint rng, out vec3 origin, out vec3 direction)
+void camera_ray(vec2 pixel, inout Sampler numbers, out vec3 origin, out vec3 direction)
 {
     origin = frame.camera_origin.xyz;
     direction = camera_direction(pixel);
     float aperture = frame.lens.x;
     if (!(aperture > 0.0))
         return;
-    float u0 = rng_next(rng);
-    float u1 = rng_next(rng);
-    vec2 lens = aperture * sample_concentric_disk(vec2(u0, u1));
+    vec2 lens = aperture * sample_concentric_disk(sampler_2d(numbers, RS_DIMENSION_LENS));
     vec3 focus = origin + direction * (frame.lens.y / dot(direction, frame.camera_forward.xyz));
     origin += lens.x * normalize(frame.camera_right.xyz) + lens.y * normalize(frame.camera_up.xyz);
     direction = normalize(focus - origin);

@@ -72,10 +72,17 @@ EmitterSample sample_emitter_point(uint k, vec2 u)
     return s;
 }
 
-// Requires frame.options.z (the emitter count) > 0. u.x chooses the emitter, u.yz the point.
-EmitterSample sample_emitter(vec3 u)
+// Requires frame.options.z (the emitter count) > 0. u.x chooses the emitter and, rescaled to [0,1) within
+// the chosen emitter's interval of the cdf, is reused with u.y for the point (pbrt-v4's sample remapping):
+// so the two numbers stay one stratified 2D point across all the emitters, which a low-discrepancy sampler
+// relies on (lib/sampler.glsl).
+EmitterSample sample_emitter(vec2 u)
 {
-    return sample_emitter_point(find_emitter(u.x), u.yz);
+    uint k = find_emitter(u.x);
+    float below = k > 0u ? emitters[k - 1u].cdf : 0.0;
+    float width = emitters[k].cdf - below;
+    float x = width > 0.0 ? min((u.x - below) / width, 0.99999994) : 0.5;
+    return sample_emitter_point(k, vec2(max(x, 0.0), u.y));
 }
 
 // The density per unit area with which sample_emitter draws a point of an emitter of radiance `emission`:

@@ -1,12 +1,12 @@
 // The main shared by every integrator: one invocation per pixel of the dispatch's tile, looping over the
-// dispatch's samples. An integrator defines `vec3 radiance(vec3 origin, vec3 direction, inout uint rng,
-// inout uint rays)` before including this file.
+// dispatch's samples. An integrator defines `vec3 radiance(vec3 origin, vec3 direction, inout Sampler numbers,
+// inout uint rays)` (lib/sampler.glsl) before including this file.
 #ifndef RAYSTACK_LIB_INTEGRATOR_MAIN_GLSL
 #define RAYSTACK_LIB_INTEGRATOR_MAIN_GLSL
 
 #include "lib/camera.glsl"
 #include "lib/counters.glsl"
-#include "shared/random.h"
+#include "lib/sampler.glsl"
 
 layout(local_size_x = RS_WORKGROUP_SIZE_X, local_size_y = RS_WORKGROUP_SIZE_Y) in;
 
@@ -24,17 +24,15 @@ void main()
     uint rays = 0u;
     uint dropped = 0u;
     for (uint k = 0u; k < dispatch.samples.y; ++k) {
-        uint rng = rng_start(pixel_index, dispatch.samples.x + k, frame.options.x);
+        Sampler numbers = sampler_start(pixel_index, dispatch.samples.x + k);
         // Box filter: sample positions uniform over the pixel square; the centre when jitter is off.
         vec2 jitter = vec2(0.5);
-        if ((frame.options.y & RS_FRAME_JITTER) != 0u) {
-            jitter.x = rng_next(rng);
-            jitter.y = rng_next(rng);
-        }
+        if ((frame.options.y & RS_FRAME_JITTER) != 0u)
+            jitter = sampler_2d(numbers, RS_DIMENSION_PIXEL);
         vec3 origin;
         vec3 direction;
-        camera_ray(vec2(pixel) + jitter, rng, origin, direction);
-        vec3 L = radiance(origin, direction, rng, rays);
+        camera_ray(vec2(pixel) + jitter, numbers, origin, direction);
+        vec3 L = radiance(origin, direction, numbers, rays);
         if (is_finite(L))
             sum += vec4(L, 1.0);
         else

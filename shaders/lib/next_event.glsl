@@ -18,7 +18,6 @@
 #include "lib/surface.glsl"
 #include "lib/traverse.glsl"
 #include "shared/bsdf.h"
-#include "shared/random.h"
 #include "shared/ray_offset.h"
 #include "shared/sampling.h"
 
@@ -62,11 +61,11 @@ float mis_weight_environment_hit(float bsdf_pdf, vec3 d)
     return power_heuristic(bsdf_pdf, environment_pdf(d));
 }
 
-vec3 next_event_emitters(ScatterPoint p, Bsdf b, inout uint rng, inout uint rays)
+// u: the emitter and the point on it (sample_emitter).
+vec3 next_event_emitters(ScatterPoint p, Bsdf b, vec2 u, inout uint rays)
 {
     if (!rs_emitters || frame.options.z == 0u)
         return vec3(0.0);
-    vec3 u = vec3(rng_next(rng), rng_next(rng), rng_next(rng));
     EmitterSample e = sample_emitter(u);
     vec3 to_light = e.position - p.position;
     float d2 = dot(to_light, to_light);
@@ -97,11 +96,11 @@ vec3 next_event_emitters(ScatterPoint p, Bsdf b, inout uint rng, inout uint rays
     return f * e.radiance * shadow_transmittance(p, l, distance) * (w / light_pdf);
 }
 
-vec3 next_event_environment(ScatterPoint p, Bsdf b, inout uint rng, inout uint rays)
+// u: the point in the map's importance distribution (sample_environment).
+vec3 next_event_environment(ScatterPoint p, Bsdf b, vec2 u, inout uint rays)
 {
     if (!environment_emits() || !environment_has_map())
         return vec3(0.0);
-    vec2 u = vec2(rng_next(rng), rng_next(rng));
     float light_pdf;
     vec3 radiance;
     vec3 l = sample_environment(u, light_pdf, radiance);

@@ -55,6 +55,15 @@ inline int floatBitsToInt(float v) { return std::bit_cast<int>(v); }
 inline uint floatBitsToUint(float v) { return std::bit_cast<uint>(v); }
 inline float intBitsToFloat(int v) { return std::bit_cast<float>(v); }
 inline float uintBitsToFloat(uint v) { return std::bit_cast<float>(v); }
+// GLSL 4.60, 8.8: bit n of the result is bit 31 - n of v.
+inline uint bitfieldReverse(uint v)
+{
+    v = ((v >> 1) & 0x55555555u) | ((v & 0x55555555u) << 1);
+    v = ((v >> 2) & 0x33333333u) | ((v & 0x33333333u) << 2);
+    v = ((v >> 4) & 0x0f0f0f0fu) | ((v & 0x0f0f0f0fu) << 4);
+    v = ((v >> 8) & 0x00ff00ffu) | ((v & 0x00ff00ffu) << 8);
+    return (v >> 16) | (v << 16);
+}
 } // namespace rs::gpu
 
 #define RS_CONST(type, name, value) inline constexpr type name = value

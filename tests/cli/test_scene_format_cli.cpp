@@ -63,6 +63,32 @@ TEST(SceneFormatCli, FileSettingsAreDefaultsThatOptionsOverride)
     EXPECT_EQ(c.err.find("ray tree"), std::string::npos) << c.err;
 }
 
+TEST(SceneFormatCli, SamplerComesFromTheFileUnlessTheCommandLineSaysOtherwise)
+{
+    // The path tracer's two samplers give different images of the same scene, seed and spp; the file's
+    // "sampler" picks one and --sampler overrides it.
+    fs::path dir = test::scratch_dir();
+    std::string text = small_scene;
+    const std::string whitted = R"("integrator": "whitted")";
+    text.replace(text.find(whitted), whitted.size(), R"("integrator": "path", "spp": 4, "sampler": "independent")");
+    fs::path scene = write(dir, "sampled.json", text);
+    auto render = [&](const std::string& name, std::vector<std::string> extra) {
+        std::vector<std::string> args{"render", scene.string(), "-o", (dir / name).string()};
+        args.insert(args.end(), extra.begin(), extra.end());
+        auto r = run_raystack(args);
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return read_image(dir / name).pixels;
+    };
+    const auto file = render("file.exr", {});
+    const auto independent = render("independent.exr", {"--sampler", "independent"});
+    const auto sobol = render("sobol.exr", {"--sampler", "sobol"});
+    EXPECT_EQ(file, independent);
+    EXPECT_NE(file, sobol);
+    auto bad = run_raystack({"render", scene.string(), "-o", (dir / "x.exr").string(), "--sampler", "halton"});
+    EXPECT_EQ(bad.exit_code, 2) << bad.err;
+    EXPECT_NE(bad.err.find("--sampler"), std::string::npos) << bad.err;
+}
+
 TEST(SceneFormatCli, BadWhittedOptionsAreUsageErrors)
 {
     fs::path dir = test::scratch_dir();

@@ -17,6 +17,7 @@
 // The mean luminance must agree within 4.5 standard errors, the standard error again from the measured
 // per-pixel variances.
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -319,27 +320,36 @@ TEST_F(PathGpu, WhiteFurnaceUnderConstantEnvironment)
     }
 }
 
-TEST_F(PathGpu, ErrorFallsAsInverseSquareRootOfSamples)
+// The shared Cornell box at 16 x 16 (its reference averaged down) after 16, 64, 256 and 1024 samples per
+// pixel: the RMSE at each, and the least-squares slope of log RMSE over log N.
+struct ErrorCurve {
+    std::vector<double> rmse;
+    double slope = 0.0;
+};
+
+ErrorCurve cornell_error_curve(const VulkanContext& context, const std::filesystem::path& dir, bool low_discrepancy)
 {
-    auto dir = shared_scene("cornell");
-    if (!dir)
-        GTEST_SKIP() << "../shared/scenes/cornell is absent";
-    Scene scene = load_path_scene(*dir / "cornell.gltf");
-    Image reference = box_downsample(read_image(*dir / "reference.exr"), 16);
+    Scene scene = load_path_scene(dir / "cornell.gltf");
+    Image reference = box_downsample(read_image(dir / "reference.exr"), 16);
     PackedScene packed = pack_scene(scene);
-    gpu::FrameParams frame = make_frame_params(*scene.camera, packed, 16, 16, 5u, true);
+    TracingOptions sampling;
+    sampling.low_discrepancy = low_discrepancy;
+    gpu::FrameParams frame = make_frame_params(*scene.camera, packed, 16, 16, 5u, true, sampling);
     Renderer renderer(context, packed, "path", frame);
+    ErrorCurve curve;
     std::vector<double> log_n, log_rmse;
     std::uint32_t done = 0;
     for (std::uint32_t n : {16u, 64u, 256u, 1024u}) {
         renderer.add_samples(n - done);
         done = n;
         ImageMetrics m = compare_images(renderer.mean(), reference);
+        curve.rmse.push_back(m.rmse);
         log_n.push_back(std::log(double(n)));
         log_rmse.push_back(std::log(m.rmse));
-        std::cout << "[ path    ] cornell 16x16 " << n << " spp: RMSE " << m.rmse << " relMSE " << m.relmse << "\n";
+        std::cout << "[ path    ] cornell 16x16, " << (low_discrepancy ? "sobol" : "independent") << ", " << n
+                  << " spp: RMSE " << m.rmse << " relMSE " << m.relmse << "\n";
     }
-    // Least-squares slope of log RMSE over log N: -1/2 for an unbiased estimator; a bias flattens it.
+    EXPECT_EQ(renderer.counts().nonfinite_samples, 0u);
     double mx = 0, my = 0;
     for (std::size_t i = 0; i < log_n.size(); ++i) {
         mx += log_n[i] / log_n.size();
@@ -350,8 +360,31 @@ TEST_F(PathGpu, ErrorFallsAsInverseSquareRootOfSamples)
         sxy += (log_n[i] - mx) * (log_rmse[i] - my);
         sxx += (log_n[i] - mx) * (log_n[i] - mx);
     }
-    EXPECT_NEAR(sxy / sxx, -0.5, 0.1);
-    EXPECT_EQ(renderer.counts().nonfinite_samples, 0u);
+    curve.slope = sxy / sxx;
+    return curve;
+}
+
+TEST_F(PathGpu, ErrorFallsAsInverseSquareRootOfSamples)
+{
+    auto dir = shared_scene("cornell");
+    if (!dir)
+        GTEST_SKIP() << "../shared/scenes/cornell is absent";
+    // With independent numbers the error of an unbiased estimator falls as N^-1/2; a bias flattens it.
+    EXPECT_NEAR(cornell_error_curve(context, *dir, false).slope, -0.5, 0.1);
+}
+
+TEST_F(PathGpu, SobolSamplesConvergeFasterThanIndependentOnes)
+{
+    auto dir = shared_scene("cornell");
+    if (!dir)
+        GTEST_SKIP() << "../shared/scenes/cornell is absent";
+    const ErrorCurve independent = cornell_error_curve(context, *dir, false);
+    const ErrorCurve sobol = cornell_error_curve(context, *dir, true);
+    // Scrambled nets are unbiased (each point is uniform) and stratify what a path draws, so the error is
+    // lower at every sample count and falls at least as fast as N^-1/2: a bias would flatten the curve.
+    for (std::size_t i = 0; i < sobol.rmse.size(); ++i)
+        EXPECT_LT(sobol.rmse[i], independent.rmse[i]) << "checkpoint " << i;
+    EXPECT_LT(sobol.slope, -0.45);
 }
 
 TEST_F(PathGpu, DegenerateTrianglesAndZeroAreaLightsGiveNoNaN)
@@ -464,12 +497,16 @@ TEST_F(PathGpu, AreaLightsGiveTheirAnalyticIrradiance)
     double square_form_factor = 4.0 / (2.0 * pi) * 2.0 * (x / s) * std::atan(x / s);
     struct Case {
         const char* name;
-        std::string light;
+        std::string light; // JSON; empty: the square as emissive triangles
         double irradiance;
     } cases[] = {
         {"sphere", R"({"type": "sphere", "center": [0, 2, 0], "radius": 0.5, "radiance": 3})", pi * L * (r / h) * (r / h)},
         {"quad", R"({"type": "quad", "corner": [-0.5, 2, -0.5], "edge_u": [1, 0, 0], "edge_v": [0, 0, 1], "radiance": 3})",
          pi * L * square_form_factor},
+        // The same square as four triangles of unequal areas (two rectangles, 0.6 and 0.4 wide, each cut
+        // along a diagonal): the emitter is chosen by the cdf and the chosen interval's number reused for
+        // the point (lib/emitters.glsl), which must keep the points uniform over the whole square.
+        {"square of triangles", "", pi * L * square_form_factor},
     };
     for (const Case& c : cases) {
         std::filesystem::path file = test::scratch_dir() / "light.json";
@@ -481,8 +518,25 @@ TEST_F(PathGpu, AreaLightsGiveTheirAnalyticIrradiance)
             "lights": [)" << c.light << "]}";
         std::ostringstream notes;
         Scene scene = load_scene(file, notes);
+        if (c.light.empty()) {
+            Material lamp;
+            lamp.base_color = glm::vec3(0.0f);
+            lamp.emission = glm::vec3(float(L));
+            scene.materials.push_back(lamp);
+            Mesh square;
+            square.name = "square light";
+            for (float x : {-0.5f, 0.1f, 0.5f})
+                for (float z : {-0.5f, 0.5f})
+                    square.positions.push_back(glm::vec3(x, float(h), z));
+            square.normals.assign(square.positions.size(), glm::vec3(0.0f, -1.0f, 0.0f));
+            // Wound so that the front faces (counter-clockwise seen from the front) look down.
+            square.triangles = {{0, 2, 3}, {0, 3, 1}, {2, 4, 5}, {2, 5, 3}};
+            square.triangle_materials.assign(4, std::uint32_t(scene.materials.size() - 1));
+            scene.meshes.push_back(square);
+            scene.instances.push_back({std::uint32_t(scene.meshes.size() - 1), glm::mat4(1.0f)});
+        }
         complete_scene(scene, notes, LightSources::punctual_and_emitters);
-        ASSERT_TRUE(scene.lights.size() == 1) << c.name;
+        ASSERT_EQ(scene.lights.size(), c.light.empty() ? 0u : 1u) << c.name;
         NoisyImage image = render_noisy(scene, 8, 64, 4);
         double sum = 0.0, var = 0.0;
         for (std::size_t p = 0; p < image.mean.pixels.size(); ++p) {

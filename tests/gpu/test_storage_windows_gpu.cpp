@@ -28,6 +28,7 @@
 #include "packed/packed_scene.h"
 #include "render/renderer.h"
 #include "render/storage_windows.h"
+#include "shared/storage_windows.h"
 #include "support/trace_agreement.h"
 #include "support/brute_force_trace.h"
 #include "support/instanced_scene.h"
@@ -46,6 +47,24 @@ class StorageWindowsGpu : public ::testing::Test {
 protected:
     VulkanContext context{ContextOptions{true, std::nullopt}};
     void TearDown() override { EXPECT_EQ(context.validation_messages(), 0u) << "Vulkan validation messages"; }
+
+    // Traces `rays` and expects the CPU traversal's answers but for rays at shared edges (at most one in a
+    // thousand, counted in `edges`); returns the hits.
+    static std::vector<gpu::TraceHit> trace_against_cpu(bench::GpuTracer& tracer, const bench::TracedScene& traced,
+                                                        const std::vector<glm::vec3>& positions,
+                                                        const std::vector<gpu::TraceRay>& rays, bool any_hit, std::size_t& edges)
+    {
+        tracer.set_rays(rays);
+        tracer.trace(any_hit);
+        std::vector<gpu::TraceHit> hits = tracer.hits();
+        const bench::Agreement a = test::agreement_with_cpu(traced, positions, rays, hits, any_hit);
+        EXPECT_EQ(a.other, 0u) << a.summary();
+        EXPECT_EQ(a.ends, 0u) << a.summary();
+        EXPECT_EQ(a.ties, 0u) << a.summary();
+        EXPECT_LE(a.edges, rays.size() / 1000) << a.summary();
+        edges = a.edges;
+        return hits;
+    }
 
     // Traces `rays` through windows and expects the CPU traversal's answers, edge cases aside (rays at a
     // shared edge may go either way when the shader compiler fuses multiply-adds), and for closest hits
@@ -67,14 +86,8 @@ protected:
         // The scene spans at least three windows of each array, so every window but possibly the last is read.
         ASSERT_GT(traced.triangles.size(), 2u << w.primitive_shift);
         ASSERT_GT(traced.wide_nodes.size(), 2u << w.node_shift);
-        tracer.set_rays(rays);
-        tracer.trace(any_hit);
-        const std::vector<gpu::TraceHit> gpu_hits = tracer.hits();
-        const bench::Agreement a = test::agreement_with_cpu(traced, scene.positions, rays, gpu_hits, any_hit);
-        EXPECT_EQ(a.other, 0u) << a.summary();
-        EXPECT_EQ(a.ends, 0u) << a.summary();
-        EXPECT_EQ(a.ties, 0u) << a.summary();
-        EXPECT_LE(a.edges, rays.size() / 1000) << a.summary();
+        std::size_t edges = 0;
+        const std::vector<gpu::TraceHit> gpu_hits = trace_against_cpu(tracer, traced, scene.positions, rays, any_hit, edges);
 
         // Brute force: each ray against every triangle, independent of any BVH. Hits must name the same
         // triangle at the same distance (up to the contraction of the last bits), misses must miss.
@@ -88,7 +101,7 @@ protected:
             if (gpu_hits[i].primitive != expected || (b && std::abs(gpu_hits[i].t - b->t) > 1e-5f * std::max(1.0f, b->t)))
                 ++mismatches;
         }
-        EXPECT_LE(mismatches, a.edges) << "rays that brute force decides otherwise, beyond the edge cases above";
+        EXPECT_LE(mismatches, edges) << "rays that brute force decides otherwise, beyond the edge cases above";
     }
 
     Image render(const PackedScene& packed, const Camera& camera, const std::string& integrator, std::uint32_t spp,
@@ -99,6 +112,20 @@ protected:
         renderer.add_samples(spp);
         EXPECT_EQ(renderer.counts().nonfinite_samples, 0u);
         return renderer.mean();
+    }
+
+    // Two renders of one scene that differ only in how the kernels load: every pixel equal, and not all black.
+    static void expect_equal_images(const Image& a, const Image& b, const std::string& what)
+    {
+        ASSERT_EQ(a.pixels.size(), b.pixels.size());
+        std::size_t differing = 0;
+        float brightest = 0.0f;
+        for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+            differing += a.pixels[i] != b.pixels[i];
+            brightest = std::max({brightest, a.pixels[i].r, a.pixels[i].g, a.pixels[i].b});
+        }
+        EXPECT_EQ(differing, 0u) << what << ": pixels that differ";
+        EXPECT_GT(brightest, 0.05f) << what << ": the image is black, the comparison would prove nothing";
     }
 
     // The same scene rendered with windows of `window_caps` and without: equal images.
@@ -112,17 +139,8 @@ protected:
         ASSERT_GT(nodes, 1u << w.node_shift);
         for (const std::string& integrator : integrators) {
             const std::uint32_t spp = integrator == "path" ? 4 : 1;
-            const Image direct = render(packed, *scene.camera, integrator, spp, {});
-            const Image windowed = render(packed, *scene.camera, integrator, spp, window_caps);
-            ASSERT_EQ(direct.pixels.size(), windowed.pixels.size());
-            std::size_t differing = 0;
-            float brightest = 0.0f;
-            for (std::size_t i = 0; i < direct.pixels.size(); ++i) {
-                differing += direct.pixels[i] != windowed.pixels[i];
-                brightest = std::max({brightest, direct.pixels[i].r, direct.pixels[i].g, direct.pixels[i].b});
-            }
-            EXPECT_EQ(differing, 0u) << integrator << ": pixels that differ through windows";
-            EXPECT_GT(brightest, 0.05f) << integrator << ": the image is black, the comparison would prove nothing";
+            expect_equal_images(render(packed, *scene.camera, integrator, spp, {}),
+                                render(packed, *scene.camera, integrator, spp, window_caps), integrator + " through windows");
         }
     }
 };
@@ -182,6 +200,65 @@ TEST_F(StorageWindowsGpu, SceneWithinOneWindowIsNotWindowed)
     EXPECT_LE(std::uint64_t(sizeof(gpu::WideBvhNode)) << w.node_shift, context.info().max_storage_buffer_range);
     EXPECT_LE(std::uint64_t(sizeof(gpu::Triangle)) << w.primitive_shift, context.info().max_storage_buffer_range);
     EXPECT_GT(std::uint64_t(sizeof(gpu::Triangle)) << (w.primitive_shift + 1), context.info().max_storage_buffer_range);
+}
+
+// Uniform arrays (shared/storage_windows.h): a CPU device reads the nodes and triangles of a scene within
+// maxUniformBufferRange from uniform buffers; GPUs, larger or windowed scenes, and callers that say no keep
+// the storage buffers.
+TEST_F(StorageWindowsGpu, SmallScenesOnCpuDevicesReadUniformArrays)
+{
+    const bool cpu = context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
+    const StorageWindows small = plan_storage_windows(context, 100, 1000);
+    EXPECT_EQ(small.uniform_arrays, cpu);
+    if (small.uniform_arrays) {
+        EXPECT_EQ(small.uniform_nodes, 100u);
+        EXPECT_EQ(small.uniform_triangles, 1000u);
+    }
+    // The kernel is specialised to read them, with its blocks sized to the arrays.
+    const std::vector<std::uint32_t> spec = specialization_with(std::vector<std::uint32_t>(gpu::RS_SPEC_WINDOWED, 0u), small);
+    ASSERT_EQ(spec.size(), gpu::RS_SPEC_WINDOWS_END);
+    EXPECT_EQ(spec[gpu::RS_SPEC_UNIFORM_ARRAYS], small.uniform_arrays ? 1u : 0u);
+    EXPECT_EQ(spec[gpu::RS_SPEC_UNIFORM_NODE_COUNT], small.uniform_nodes);
+    EXPECT_EQ(spec[gpu::RS_SPEC_UNIFORM_TRIANGLE_COUNT], small.uniform_triangles);
+    VkPhysicalDeviceProperties properties;
+    vkGetPhysicalDeviceProperties(context.physical_device(), &properties);
+    const std::uint64_t over = properties.limits.maxUniformBufferRange / sizeof(gpu::Triangle) + 1;
+    EXPECT_FALSE(plan_storage_windows(context, 100, over).uniform_arrays) << over << " triangles";
+    EXPECT_FALSE(plan_storage_windows(context, 100, 1000, {0, 0, false}).uniform_arrays);
+    EXPECT_FALSE(plan_storage_windows(context, 100, 1000, kRenderWindows).uniform_arrays) << "windowed";
+}
+
+// The same kernels but for the loads: the images must be equal.
+TEST_F(StorageWindowsGpu, RenderFromUniformArraysEqualsRenderFromStorageBuffers)
+{
+    const Scene scene = test::showcase_scene();
+    const PackedScene packed = pack_scene(scene);
+    const StorageWindows w = plan_storage_windows(context, device_bvh(packed).nodes.size(), packed.triangles.size());
+    if (!w.uniform_arrays)
+        GTEST_SKIP() << "this device reads no uniform arrays (" << context.info().name << ")";
+    for (const std::string integrator : {"raycast", "whitted", "path"}) {
+        const std::uint32_t spp = integrator == "raycast" ? 1 : 4;
+        expect_equal_images(render(packed, *scene.camera, integrator, spp, {}),
+                            render(packed, *scene.camera, integrator, spp, {0, 0, false}),
+                            integrator + " from uniform against storage arrays");
+    }
+}
+
+// The bench's trace kernel through uniform arrays, against the CPU traversal.
+TEST_F(StorageWindowsGpu, ClosestAndAnyHitsFromUniformArraysMatchTheCpuTraversal)
+{
+    const bench::BenchScene scene = bench::generate_scene(bench::Generator::displaced_sphere, 1000, 3);
+    const bench::TracedScene traced = bench::prepare_scene(scene.positions, {});
+    bench::GpuTracer tracer(context, traced, bench::TraceBackend::bvh);
+    if (!tracer.storage_windows().uniform_arrays)
+        GTEST_SKIP() << "this device reads no uniform arrays (" << context.info().name << ")";
+    const std::vector<gpu::TraceRay> rays = bench::incoherent_rays(scene.bounds(), 4096, 11);
+    for (bool any_hit : {false, true}) {
+        std::size_t edges = 0;
+        const std::vector<gpu::TraceHit> hits = trace_against_cpu(tracer, traced, scene.positions, rays, any_hit, edges);
+        const auto hit_count = std::count_if(hits.begin(), hits.end(), [](const gpu::TraceHit& h) { return h.primitive != gpu::RS_TRACE_MISS; });
+        EXPECT_GT(std::size_t(hit_count), rays.size() / 10) << "too few hits to prove anything";
+    }
 }
 
 // Windows multiply a kernel's storage-buffer descriptors (four per windowed array); a device whose

@@ -53,6 +53,7 @@ TEST(JsonScene, DocumentedExampleLoadsWithEveryKey)
     EXPECT_FLOAT_EQ(*s.render.min_contribution, 0.001f);
     EXPECT_EQ(s.render.shadow_rays, 4u);
     EXPECT_EQ(s.render.glossy_rays, 4u);
+    EXPECT_EQ(s.render.low_discrepancy, false);
     EXPECT_EQ(s.environment.color, glm::vec3(0.25f, 0.35f, 0.6f));
     EXPECT_NE(s.environment.map_path.find("sky.hdr"), std::string::npos);
 
@@ -242,6 +243,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{R"({"render": {"spp": 0}})", "render.spp: expected an integer in [1, 1048576]"},
         BadScene{R"({"render": {"max_depth": 2.5}})", "render.max_depth: expected an integer in [0, 64]"},
         BadScene{R"({"render": {"min_contribution": -1}})", "render.min_contribution: expected a number in [0, 1]"},
+        BadScene{R"({"render": {"sampler": "halton"}})", "render.sampler: expected \"sobol\" or \"independent\", not \"halton\""},
         BadScene{R"({"environment": {"map": "nope.hdr"}})", "environment.map: no such file"},
         BadScene{R"({"objects": [{"type": "cone"}]})", "objects[0].type: unknown object type 'cone'"},
         BadScene{R"({"objects": [{"center": [0, 0, 0]}]})", "objects[0]: missing key 'type'"},
