@@ -1088,12 +1088,22 @@ std::vector<PrimitiveBox> triangle_boxes(std::span<const glm::vec3> positions)
 
 namespace {
 
-// A vec3 as a V4 with lane 3 = 0.
+// A vec3 as a V4 with lane 3 = 0. With SSE, from an 8-byte and a 4-byte load: a 16-byte load of a
+// 16-byte copy on the stack could not be forwarded from its narrower stores, about 15 cycles a vertex
+// (Intel's optimisation manual, "store forwarding"), a fifth of making the records.
+#if defined(__SSE2__)
+V4 load3(const glm::vec3& v)
+{
+    const __m128i xy = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&v.x)); // __m128i may alias a float
+    return {_mm_movelh_ps(_mm_castsi128_ps(xy), _mm_load_ss(&v.z))};
+}
+#else
 V4 load3(const glm::vec3& v)
 {
     alignas(16) float f[4] = {v.x, v.y, v.z, 0.0f};
     return V4::load(f);
 }
+#endif
 
 // Whether lanes 0-2 of each of a, b, c (lane 3 = 0) are finite: x * 0 is 0 for finite x, NaN otherwise.
 bool finite3(V4 a, V4 b, V4 c)
@@ -1128,21 +1138,27 @@ Bvh build_binned(std::size_t count, BoxOf box_of, const BvhBuildOptions& options
     const std::size_t step = (count + chunks - 1) / chunks;
     std::vector<Task> chunk_bounds(chunks, Task{Box{}, Box{}, 0, 0, 1, kNoParent});
     for_each_index(pool, chunks, [&](std::uint32_t c) {
-        Task& bounds = chunk_bounds[c];
+        // The bounds stay in registers: grown through chunk_bounds, every store to refs could alias them.
+        Box bounds, centroids;
+        const BoxOf chunk_box_of = box_of; // a copy, for the same reason: its captures load once
         const std::size_t first = std::min(count, c * step), last = std::min(count, first + step);
         std::uint32_t kept = 0;
         for (std::size_t t = first; t < last; ++t) {
             V4 lo, hi;
-            if (!box_of(t, lo, hi))
+            if (!chunk_box_of(t, lo, hi))
                 continue;
             PrimRef& r = refs[first + kept++];
             const auto id = std::uint32_t(t);
             lo.store(r.lo);
             std::memcpy(&r.lo[3], &id, sizeof(id));
             hi.store(r.hi);
-            add_to(bounds, r);
+            bounds.grow(lo, hi);
+            const V4 centroid = lo * V4::splat(0.5f) + hi * V4::splat(0.5f); // PrimRef::centroid's
+            centroids.grow(centroid, centroid);
         }
-        bounds.end = kept;
+        chunk_bounds[c].bounds = bounds;
+        chunk_bounds[c].centroids = centroids;
+        chunk_bounds[c].end = kept;
     });
     Task root{Box{}, Box{}, 0, 0, 1, kNoParent};
     std::uint32_t kept = 0;
@@ -1206,7 +1222,7 @@ Bvh build_bvh(std::span<const glm::vec3> positions, const BvhBuildOptions& optio
     // The bounds of triangle_boxes, bit for bit: glm::min(x, y) is y < x ? y : x, which is vmin(y, x)
     // (SSE's minps: the first operand where it is smaller, else the second), and glm::max(x, y) is
     // vmax(y, x); glm::min and max can drop a NaN, so the check comes first.
-    return build_binned(positions.size() / 3, [&](std::size_t t, V4& lo, V4& hi) {
+    return build_binned(positions.size() / 3, [positions](std::size_t t, V4& lo, V4& hi) {
         const V4 a = load3(positions[3 * t]);
         const V4 b = load3(positions[3 * t + 1]);
         const V4 c = load3(positions[3 * t + 2]);
@@ -1222,7 +1238,7 @@ Bvh build_bvh(std::span<const PrimitiveBox> boxes, const BvhBuildOptions& option
 {
     if (options.builder == BvhBuilder::full_sweep)
         return build_bvh_full_sweep(boxes, options);
-    return build_binned(boxes.size(), [&](std::size_t t, V4& lo, V4& hi) {
+    return build_binned(boxes.size(), [boxes](std::size_t t, V4& lo, V4& hi) {
         lo = load3(boxes[t].lo);
         hi = load3(boxes[t].hi);
         return finite(boxes[t].lo) && finite(boxes[t].hi);
