@@ -3,13 +3,97 @@
 #include <algorithm>
 #include <cstring>
 #include <string>
+#include <utility>
 
 #include "gpu/vk_check.h"
 
 namespace rs {
 
+namespace {
+// Device buffers this large are imported host memory on a CPU device: a smaller one cannot hold a huge page.
+constexpr VkDeviceSize kImportMin = VkDeviceSize{2} << 20;
+}
+
 Buffer::Buffer(const VulkanContext& context, VkDeviceSize size, VkBufferUsageFlags usage, Memory memory)
     : device_(context.device()), size_(std::max<VkDeviceSize>(size, 16))
+{
+    if (memory == Memory::device && size_ >= kImportMin && context.host_pointer_properties() &&
+        import_host_memory(context, usage))
+        return;
+    allocate(context, usage, memory);
+}
+
+// Any step the device refuses leaves nothing behind and returns false: the buffer is then allocated by the
+// driver as usual, only without huge pages.
+bool Buffer::import_host_memory(const VulkanContext& context, VkBufferUsageFlags usage)
+{
+    constexpr auto kHandle = VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
+    // Vulkan spec 12.1 (VkExternalMemoryBufferCreateInfo): the handle type must be importable for this usage.
+    VkPhysicalDeviceExternalBufferInfo query{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTERNAL_BUFFER_INFO};
+    query.usage = usage;
+    query.handleType = kHandle;
+    VkExternalBufferProperties support{VK_STRUCTURE_TYPE_EXTERNAL_BUFFER_PROPERTIES};
+    vkGetPhysicalDeviceExternalBufferProperties(context.physical_device(), &query, &support);
+    if (!(support.externalMemoryProperties.externalMemoryFeatures & VK_EXTERNAL_MEMORY_FEATURE_IMPORTABLE_BIT))
+        return false;
+
+    VkExternalMemoryBufferCreateInfo external{VK_STRUCTURE_TYPE_EXTERNAL_MEMORY_BUFFER_CREATE_INFO};
+    external.handleTypes = kHandle;
+    VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO, &external};
+    info.size = size_;
+    info.usage = usage;
+    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    if (vkCreateBuffer(device_, &info, nullptr, &buffer_) != VK_SUCCESS) {
+        buffer_ = VK_NULL_HANDLE;
+        return false;
+    }
+    auto give_up = [&] {
+        vkDestroyBuffer(device_, buffer_, nullptr);
+        buffer_ = VK_NULL_HANDLE;
+        host_.reset();
+        return false;
+    };
+    VkMemoryRequirements req;
+    vkGetBufferMemoryRequirements(device_, buffer_, &req);
+    const std::uint64_t alignment = std::max<std::uint64_t>(context.info().host_pointer_alignment, req.alignment);
+    if (alignment & (alignment - 1) || alignment > (std::uint64_t{2} << 20))
+        return give_up();
+    try {
+        host_.emplace(std::size_t(req.size), std::size_t(alignment));
+    } catch (const GpuError&) {
+        return give_up();
+    }
+    VkMemoryHostPointerPropertiesEXT pointer{VK_STRUCTURE_TYPE_MEMORY_HOST_POINTER_PROPERTIES_EXT};
+    if (context.host_pointer_properties()(device_, kHandle, host_->data(), &pointer) != VK_SUCCESS)
+        return give_up();
+    const VkMemoryPropertyFlags mappable = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+    const std::optional<std::uint32_t> type =
+        context.find_memory_type(req.memoryTypeBits & pointer.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT | mappable);
+    if (!type)
+        return give_up();
+    VkImportMemoryHostPointerInfoEXT import{VK_STRUCTURE_TYPE_IMPORT_MEMORY_HOST_POINTER_INFO_EXT};
+    import.handleType = kHandle;
+    import.pHostPointer = host_->data();
+    VkMemoryAllocateFlagsInfo address_flags{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_FLAGS_INFO, &import};
+    address_flags.flags = VK_MEMORY_ALLOCATE_DEVICE_ADDRESS_BIT;
+    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    alloc.pNext = (usage & VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT) ? static_cast<const void*>(&address_flags) : &import;
+    alloc.allocationSize = host_->size();
+    alloc.memoryTypeIndex = *type;
+    if (vkAllocateMemory(device_, &alloc, nullptr, &memory_) != VK_SUCCESS) {
+        memory_ = VK_NULL_HANDLE;
+        return give_up();
+    }
+    if (vkBindBufferMemory(device_, buffer_, memory_, 0) != VK_SUCCESS) {
+        vkFreeMemory(device_, memory_, nullptr);
+        memory_ = VK_NULL_HANDLE;
+        return give_up();
+    }
+    mapped_ = host_->data(); // coherent: the memory type is HOST_COHERENT
+    return true;
+}
+
+void Buffer::allocate(const VulkanContext& context, VkBufferUsageFlags usage, Memory memory)
 {
     VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
     info.size = size_;
@@ -61,8 +145,10 @@ Buffer::Buffer(const VulkanContext& context, VkDeviceSize size, VkBufferUsageFla
 }
 
 Buffer::Buffer(Buffer&& other) noexcept
-    : device_(other.device_), buffer_(other.buffer_), memory_(other.memory_), size_(other.size_), mapped_(other.mapped_)
+    : device_(other.device_), buffer_(other.buffer_), memory_(other.memory_), size_(other.size_), mapped_(other.mapped_),
+      host_(std::move(other.host_))
 {
+    other.host_.reset();
     other.buffer_ = VK_NULL_HANDLE;
     other.memory_ = VK_NULL_HANDLE;
     other.mapped_ = nullptr;

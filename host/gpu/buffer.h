@@ -3,10 +3,12 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <span>
 
 #include <vulkan/vulkan.h>
 
+#include "gpu/host_allocation.h"
 #include "gpu/vulkan_context.h"
 
 namespace rs {
@@ -14,7 +16,8 @@ namespace rs {
 class Buffer {
 public:
     enum class Memory {
-        device,  // device-local; mapped as well where the device shares memory with the host (lavapipe, UMA)
+        device,  // device-local; mapped as well where the device shares memory with the host (lavapipe, UMA);
+                 // on a CPU device, from 2 MiB up, host memory of raystack's imported (gpu/host_allocation.h)
         host,    // host-visible and coherent, for staging and readback
     };
     Buffer(const VulkanContext& context, VkDeviceSize size, VkBufferUsageFlags usage, Memory memory);
@@ -29,11 +32,15 @@ public:
     void* mapped() const { return mapped_; }
 
 private:
+    bool import_host_memory(const VulkanContext& context, VkBufferUsageFlags usage);
+    void allocate(const VulkanContext& context, VkBufferUsageFlags usage, Memory memory);
+
     VkDevice device_ = VK_NULL_HANDLE;
     VkBuffer buffer_ = VK_NULL_HANDLE;
     VkDeviceMemory memory_ = VK_NULL_HANDLE;
     VkDeviceSize size_ = 0;
     void* mapped_ = nullptr;
+    std::optional<HostAllocation> host_; // the imported memory's backing; unmapped after memory_ is freed
 };
 
 // A device buffer of at least `bytes` (Vulkan forbids empty buffers) with `data` copied in.

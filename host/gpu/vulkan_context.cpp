@@ -5,6 +5,7 @@
 #include <cstring>
 #include <iostream>
 
+#include "gpu/host_allocation.h"
 #include "gpu/vk_check.h"
 
 namespace rs {
@@ -108,6 +109,13 @@ DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index, VkSurfaceKHR surfa
         vkGetPhysicalDeviceProperties2(pd, &rq_props);
         if (d.ray_query)
             d.acceleration_structure_scratch_alignment = as_props.minAccelerationStructureScratchOffsetAlignment;
+    }
+
+    if (has_device_extension(pd, VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME)) {
+        VkPhysicalDeviceExternalMemoryHostPropertiesEXT host{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTERNAL_MEMORY_HOST_PROPERTIES_EXT};
+        VkPhysicalDeviceProperties2 host_props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &host};
+        vkGetPhysicalDeviceProperties2(pd, &host_props);
+        d.host_pointer_alignment = host.minImportedHostPointerAlignment;
     }
 
     std::optional<std::uint32_t> family = compute_queue_family(pd);
@@ -301,9 +309,18 @@ VulkanContext::VulkanContext(const ContextOptions& options)
             enable12.descriptorBindingPartiallyBound = VK_TRUE;
             device_info.pNext = &enable12;
         }
+        const DeviceInfo& chosen = devices_[chosen_];
+        // RAYSTACK_DRIVER_MEMORY=1 leaves every allocation to the driver: for before/after measurements.
+        const bool import_host_memory = chosen.type == VK_PHYSICAL_DEVICE_TYPE_CPU && chosen.host_pointer_alignment > 0 &&
+                                        HostAllocation::supported() && !env_flag("RAYSTACK_DRIVER_MEMORY");
+        if (import_host_memory)
+            device_extensions.push_back(VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME); // needs only Vulkan 1.1's external memory
         device_info.enabledExtensionCount = static_cast<std::uint32_t>(device_extensions.size());
         device_info.ppEnabledExtensionNames = device_extensions.data();
         vk_check(vkCreateDevice(physical_device_, &device_info, nullptr, &device_), "vkCreateDevice");
+        if (import_host_memory)
+            host_pointer_properties_ = reinterpret_cast<PFN_vkGetMemoryHostPointerPropertiesEXT>(
+                vkGetDeviceProcAddr(device_, "vkGetMemoryHostPointerPropertiesEXT"));
         vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
 
         VkCommandPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};

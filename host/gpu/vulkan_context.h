@@ -64,6 +64,8 @@ struct DeviceInfo {
     // (0 without ray_query).
     std::uint32_t acceleration_structure_scratch_alignment = 0;
     std::uint64_t device_local_bytes = 0;
+    // VK_EXT_external_memory_host: minImportedHostPointerAlignment, 0 without the extension.
+    std::uint64_t host_pointer_alignment = 0;
 };
 
 const char* device_type_name(VkPhysicalDeviceType type);
@@ -88,6 +90,10 @@ public:
     bool ray_query_enabled() const { return ray_query_enabled_; }
     // The device has DeviceInfo::bindless_textures, and its features are enabled.
     bool bindless_textures_enabled() const { return bindless_textures_enabled_; }
+    // A CPU device with VK_EXT_external_memory_host, enabled: its large device buffers live in host memory
+    // raystack maps (gpu/host_allocation.h). Null elsewhere. On a GPU, imported host memory would be read
+    // across the bus, so it is never used there.
+    PFN_vkGetMemoryHostPointerPropertiesEXT host_pointer_properties() const { return host_pointer_properties_; }
 
     // Warnings and errors the validation layers reported so far.
     std::uint32_t validation_messages() const { return validation_messages_.load(); }
@@ -117,6 +123,7 @@ private:
     std::size_t chosen_ = 0;
     bool ray_query_enabled_ = false;
     bool bindless_textures_enabled_ = false;
+    PFN_vkGetMemoryHostPointerPropertiesEXT host_pointer_properties_ = nullptr;
     std::atomic<std::uint32_t> validation_messages_{0};
 };
 
