@@ -46,7 +46,12 @@ Command add_info_command(CLI::App& app)
                                                         " sampled images)"
                                                   : " (--textures auto reads textures from buffers)")
                           << ", ray query: " << yes_no(d.ray_query)
-                          << " (with acceleration structures: the bench's gpu-rq tracer)\n";
+                          << " (with acceleration structures: the bench's gpu-rq tracer)\n"
+                          << "    host memory import: " << yes_no(d.host_pointer_alignment > 0)
+                          << (d.host_pointer_alignment > 0 && d.type == VK_PHYSICAL_DEVICE_TYPE_CPU
+                                  ? " (a CPU device: buffers of 2 MiB or more in raystack's huge-page memory)"
+                                  : "")
+                          << "\n";
             }
             return 0;
         } catch (const std::exception& e) {
