@@ -11,7 +11,7 @@ namespace rs {
 
 namespace {
 // Device buffers this large are imported host memory on a CPU device: a smaller one cannot hold a huge page.
-constexpr VkDeviceSize kImportMin = VkDeviceSize{2} << 20;
+constexpr VkDeviceSize kImportMin = HostAllocation::kAlignment;
 }
 
 Buffer::Buffer(const VulkanContext& context, VkDeviceSize size, VkBufferUsageFlags usage, Memory memory)
@@ -28,7 +28,8 @@ Buffer::Buffer(const VulkanContext& context, VkDeviceSize size, VkBufferUsageFla
 bool Buffer::import_host_memory(const VulkanContext& context, VkBufferUsageFlags usage)
 {
     constexpr auto kHandle = VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
-    // Vulkan spec 12.1 (VkExternalMemoryBufferCreateInfo): the handle type must be importable for this usage.
+    // A buffer bound to imported memory must be created for that handle type, and the handle type must be
+    // importable for the buffer's usage (Vulkan spec, "External Memory Capabilities").
     VkPhysicalDeviceExternalBufferInfo query{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTERNAL_BUFFER_INFO};
     query.usage = usage;
     query.handleType = kHandle;
@@ -56,7 +57,7 @@ bool Buffer::import_host_memory(const VulkanContext& context, VkBufferUsageFlags
     VkMemoryRequirements req;
     vkGetBufferMemoryRequirements(device_, buffer_, &req);
     const std::uint64_t alignment = std::max<std::uint64_t>(context.info().host_pointer_alignment, req.alignment);
-    if (alignment & (alignment - 1) || alignment > (std::uint64_t{2} << 20))
+    if (alignment & (alignment - 1) || alignment > HostAllocation::kAlignment)
         return give_up();
     try {
         host_.emplace(std::size_t(req.size), std::size_t(alignment));

@@ -11,10 +11,6 @@
 
 namespace rs {
 
-namespace {
-constexpr std::size_t kHugePage = std::size_t{2} << 20; // x86-64's and AArch64's (4 KiB granule) large page
-}
-
 bool HostAllocation::supported()
 {
 #if defined(__linux__)
@@ -30,12 +26,12 @@ HostAllocation::HostAllocation(std::size_t bytes, std::size_t granularity)
 {
     // Over-allocate by one huge page and trim both ends, so that the start is 2 MiB aligned: only whole,
     // aligned 2 MiB extents can be backed by huge pages. The tail past the last whole extent keeps 4 KiB pages.
-    const std::size_t reserved = size_ + kHugePage;
+    const std::size_t reserved = size_ + kAlignment;
     void* raw = mmap(nullptr, reserved, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
     if (raw == MAP_FAILED)
         throw GpuError("mmap of " + std::to_string(reserved) + " bytes for device memory failed");
     const auto base = reinterpret_cast<std::uintptr_t>(raw);
-    const std::uintptr_t start = (base + kHugePage - 1) & ~std::uintptr_t(kHugePage - 1);
+    const std::uintptr_t start = (base + kAlignment - 1) & ~std::uintptr_t(kAlignment - 1);
     const std::size_t head = start - base, tail = reserved - head - size_;
     if (head)
         munmap(raw, head);

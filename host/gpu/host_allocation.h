@@ -14,8 +14,10 @@ namespace rs {
 
 class HostAllocation {
 public:
-    // At least `bytes`, rounded up to a multiple of `granularity` (a power of two, at most the 2 MiB
-    // alignment), zero-filled on first touch. Throws GpuError when the memory cannot be mapped.
+    static constexpr std::size_t kAlignment = std::size_t{2} << 20; // x86-64's and AArch64's (4 KiB granule) large page
+
+    // At least `bytes`, rounded up to a multiple of `granularity` (a power of two, at most kAlignment),
+    // zero-filled on first touch. Throws GpuError when the memory cannot be mapped.
     HostAllocation(std::size_t bytes, std::size_t granularity);
     ~HostAllocation();
     HostAllocation(HostAllocation&& other) noexcept;

@@ -18,13 +18,14 @@
 #include "bench/ray_batches.h"
 #include "bench/traced_scene.h"
 #include "gpu/buffer.h"
+#include "gpu/host_allocation.h"
 #include "gpu/vulkan_context.h"
 #include "support/trace_agreement.h"
 
 namespace rs {
 namespace {
 
-constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
+constexpr std::uintptr_t kHugePage = HostAllocation::kAlignment;
 
 class HostMemoryGpu : public ::testing::Test {
 protected:
