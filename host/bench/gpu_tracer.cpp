@@ -111,7 +111,7 @@ GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, Tra
         if (bindings[b] == VK_DESCRIPTOR_TYPE_STORAGE_BUFFER)
             pipeline_->bind_buffer(b, unused_);
     pipeline_->bind_buffer(gpu::RS_BINDING_FRAME, frame_);
-    bind_scene_arrays(*pipeline_, windows_, nodes_, triangles_);
+    scene_views_ = std::make_unique<SceneArrayViews>(bind_scene_arrays(context, *pipeline_, windows_, nodes_, triangles_));
     if (ray_query)
         pipeline_->bind_acceleration_structure(gpu::RS_BINDING_TRACE_TLAS, tlas_->handle());
     set_rays({});

@@ -64,6 +64,7 @@ private:
     std::unique_ptr<AccelerationStructure> blas_, tlas_; // ray_query only
     std::unique_ptr<Buffer> rays_;
     std::unique_ptr<Buffer> hits_;
+    std::unique_ptr<SceneArrayViews> scene_views_; // the texel arrays' views (render/storage_windows.h)
     std::unique_ptr<ComputePipeline> pipeline_;
     GpuTimer timer_;
     std::size_t ray_count_ = 0;

@@ -163,6 +163,19 @@ void ComputePipeline::bind_buffer_range(std::uint32_t binding, std::uint32_t ele
     vkUpdateDescriptorSets(device_, 1, &write, 0, nullptr);
 }
 
+void ComputePipeline::bind_texel_buffer(std::uint32_t binding, VkBufferView view)
+{
+    if (binding >= bindings_.size() || bindings_[binding] != VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER)
+        throw GpuError("descriptor binding " + std::to_string(binding) + " is not a uniform texel buffer");
+    VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    write.dstSet = set_;
+    write.dstBinding = binding;
+    write.descriptorCount = 1;
+    write.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    write.pTexelBufferView = &view;
+    vkUpdateDescriptorSets(device_, 1, &write, 0, nullptr);
+}
+
 void ComputePipeline::bind_acceleration_structure(std::uint32_t binding, VkAccelerationStructureKHR structure)
 {
     if (binding >= bindings_.size() || bindings_[binding] != VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR)

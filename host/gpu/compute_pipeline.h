@@ -34,6 +34,8 @@ public:
     // Element `element` of the binding's array to `range` bytes of the buffer from `offset`.
     void bind_buffer_range(std::uint32_t binding, std::uint32_t element, const Buffer& buffer, VkDeviceSize offset,
                            VkDeviceSize range);
+    // For a binding of type VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER.
+    void bind_texel_buffer(std::uint32_t binding, VkBufferView view);
     // For a binding of type VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR (ray queries).
     void bind_acceleration_structure(std::uint32_t binding, VkAccelerationStructureKHR structure);
     // Elements 0 .. images.size() - 1 of set 1's image array (images in SHADER_READ_ONLY_OPTIMAL).

@@ -95,7 +95,7 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
     if (bindless_)
         pipeline_->bind_sampled_images(bindless_->descriptors());
     pipeline_->bind_buffer(gpu::RS_BINDING_FRAME, frame_buffer_);
-    bind_scene_arrays(*pipeline_, windows_, nodes_, triangles_);
+    scene_views_ = std::make_unique<SceneArrayViews>(bind_scene_arrays(context, *pipeline_, windows_, nodes_, triangles_));
     bind_storage_windows(*pipeline_, gpu::RS_BINDING_SHADING, shading_, sizeof(gpu::TriangleShading), windows_.primitive_shift);
     pipeline_->bind_buffer(gpu::RS_BINDING_MATERIALS, materials_);
     pipeline_->bind_buffer(gpu::RS_BINDING_LIGHTS, lights_);

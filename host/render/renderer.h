@@ -109,6 +109,7 @@ private:
     std::uint32_t max_samples_per_dispatch_ = 1u << 16; // samples_per_dispatch() (integrators.h)
     std::optional<Buffer> accumulation_; // reallocated by restart for a larger image
     Buffer counters_;
+    std::unique_ptr<SceneArrayViews> scene_views_; // the texel arrays' views (render/storage_windows.h)
     std::unique_ptr<ComputePipeline> pipeline_;
     GpuTimer timer_;
     std::uint32_t samples_done_ = 0;

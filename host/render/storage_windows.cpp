@@ -23,12 +23,16 @@ std::string mib(std::uint64_t bytes)
     return text;
 }
 
+constexpr VkFormat kTexelFormat = VK_FORMAT_R32G32B32A32_UINT; // lib/storage_windows.glsl's usamplerBuffer
+
 struct Limits {
     std::uint64_t range = 0;          // maxStorageBufferRange
     std::uint64_t alignment = 0;      // minStorageBufferOffsetAlignment
     std::uint64_t allocation = 0;     // maxMemoryAllocationSize (Vulkan 1.1 core, VkPhysicalDeviceMaintenance3Properties)
     std::uint64_t uniform_range = 0;  // maxUniformBufferRange
     std::uint32_t uniform_buffers = 0; // maxPerStageDescriptorUniformBuffers
+    std::uint64_t texel_elements = 0;  // maxTexelBufferElements
+    bool texel_format = false;         // RGBA32UI uniform texel buffers (mandatory in Vulkan 1.2, checked anyway)
 };
 
 Limits limits_of(const VulkanContext& context)
@@ -37,8 +41,11 @@ Limits limits_of(const VulkanContext& context)
     VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &m3};
     vkGetPhysicalDeviceProperties2(context.physical_device(), &props);
     const VkPhysicalDeviceLimits& l = props.properties.limits;
+    VkFormatProperties format;
+    vkGetPhysicalDeviceFormatProperties(context.physical_device(), kTexelFormat, &format);
     return {l.maxStorageBufferRange, std::max<VkDeviceSize>(l.minStorageBufferOffsetAlignment, 1), m3.maxMemoryAllocationSize,
-            l.maxUniformBufferRange, l.maxPerStageDescriptorUniformBuffers};
+            l.maxUniformBufferRange, l.maxPerStageDescriptorUniformBuffers, l.maxTexelBufferElements,
+            (format.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT) != 0};
 }
 
 // log2 of the most elements of `element_bytes` a window of at most `bytes` holds, a power of two so that the
@@ -87,6 +94,7 @@ std::vector<std::uint32_t> specialization_with(std::vector<std::uint32_t> traver
     traversal[gpu::RS_SPEC_UNIFORM_ARRAYS] = windows.uniform_arrays ? 1u : 0u;
     traversal[gpu::RS_SPEC_UNIFORM_NODE_COUNT] = windows.uniform_nodes;
     traversal[gpu::RS_SPEC_UNIFORM_TRIANGLE_COUNT] = windows.uniform_triangles;
+    traversal[gpu::RS_SPEC_TEXEL_ARRAYS] = windows.texel_arrays ? 1u : 0u;
     return traversal;
 }
 
@@ -112,6 +120,10 @@ StorageWindows plan_storage_windows(const VulkanContext& context, std::uint64_t 
         w.uniform_nodes = std::uint32_t(nodes);
         w.uniform_triangles = std::uint32_t(primitives);
     }
+    w.texel_arrays = caps.texel_arrays && !w.uniform_arrays && context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU &&
+                     limits.texel_format && nodes > 0 && primitives > 0 &&
+                     nodes * gpu::RS_NODE_TEXELS <= limits.texel_elements &&
+                     primitives * gpu::RS_TRIANGLE_TEXELS <= limits.texel_elements;
     return w;
 }
 
@@ -120,11 +132,22 @@ std::vector<VkDescriptorType> scene_descriptor_types(std::uint32_t binding_count
     std::vector<VkDescriptorType> types(binding_count, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
     for (std::uint32_t b : {gpu::RS_BINDING_FRAME, gpu::RS_BINDING_NODES_UNIFORM, gpu::RS_BINDING_TRIANGLES_UNIFORM})
         types.at(b) = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    for (std::uint32_t b : {gpu::RS_BINDING_NODES_TEXELS, gpu::RS_BINDING_TRIANGLES_TEXELS})
+        types.at(b) = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     return types;
 }
 
-void bind_scene_arrays(ComputePipeline& pipeline, const StorageWindows& windows, const Buffer& nodes, const Buffer& triangles)
+SceneArrayViews bind_scene_arrays(const VulkanContext& context, ComputePipeline& pipeline, const StorageWindows& windows,
+                                  const Buffer& nodes, const Buffer& triangles)
 {
+    // The whole arrays, or a stand-in of one texel (never read: the kernel is specialised not to).
+    auto view = [&](const Buffer& buffer, std::size_t element_bytes) {
+        const VkDeviceSize whole = buffer.size() / element_bytes * element_bytes;
+        return BufferView(context, buffer, kTexelFormat, 0, windows.texel_arrays && whole > 0 ? whole : 16);
+    };
+    SceneArrayViews views{view(nodes, sizeof(gpu::WideBvhNode)), view(triangles, sizeof(gpu::Triangle))};
+    pipeline.bind_texel_buffer(gpu::RS_BINDING_NODES_TEXELS, views.nodes.handle());
+    pipeline.bind_texel_buffer(gpu::RS_BINDING_TRIANGLES_TEXELS, views.triangles.handle());
     bind_storage_windows(pipeline, gpu::RS_BINDING_NODES, nodes, sizeof(gpu::WideBvhNode), windows.node_shift);
     bind_storage_windows(pipeline, gpu::RS_BINDING_TRIANGLES, triangles, sizeof(gpu::Triangle), windows.primitive_shift);
     // Exactly the shader's blocks, uniform_nodes and uniform_triangles elements (the stand-in's single element
@@ -133,6 +156,7 @@ void bind_scene_arrays(ComputePipeline& pipeline, const StorageWindows& windows,
                                std::min<VkDeviceSize>(nodes.size(), VkDeviceSize(windows.uniform_nodes) * sizeof(gpu::WideBvhNode)));
     pipeline.bind_buffer_range(gpu::RS_BINDING_TRIANGLES_UNIFORM, 0, triangles, 0,
                                std::min<VkDeviceSize>(triangles.size(), VkDeviceSize(windows.uniform_triangles) * sizeof(gpu::Triangle)));
+    return views;
 }
 
 void bind_storage_windows(ComputePipeline& pipeline, std::uint32_t binding, const Buffer& buffer, std::size_t element_bytes,

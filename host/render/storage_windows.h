@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "gpu/buffer.h"
+#include "gpu/buffer_view.h"
 #include "gpu/compute_pipeline.h"
 #include "gpu/vulkan_context.h"
 
@@ -22,6 +23,7 @@ struct StorageWindowCaps {
     std::uint64_t node_bytes = 0;
     std::uint64_t primitive_bytes = 0;
     bool uniform_arrays = true; // false: never (tests, and the bench's side-by-side)
+    bool texel_arrays = true;   // false: never
 };
 
 struct StorageWindows {
@@ -34,6 +36,9 @@ struct StorageWindows {
     bool uniform_arrays = false;
     std::uint32_t uniform_nodes = 1;
     std::uint32_t uniform_triangles = 1;
+    // Otherwise, on a CPU device, the nodes and triangles are read as uniform texel buffers (shared/
+    // storage_windows.h, "Texel arrays") where both fit maxTexelBufferElements.
+    bool texel_arrays = false;
 };
 
 // The kernel's specialization constants: traversal_specialization's values (IDs 0 .. RS_SPEC_COUNT - 1,
@@ -62,10 +67,21 @@ std::vector<std::uint32_t> storage_window_descriptor_counts(std::uint32_t bindin
 // but for the frame's and the uniform arrays' uniform buffers.
 std::vector<VkDescriptorType> scene_descriptor_types(std::uint32_t binding_count);
 
-// Binds the nodes and triangles: their windows, and the uniform-array bindings (the arrays where
-// windows.uniform_arrays is set, else a stand-in range of the same buffers that is never read). The buffers
-// need VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT besides the storage bit (scene_array_usage).
-void bind_scene_arrays(ComputePipeline& pipeline, const StorageWindows& windows, const Buffer& nodes, const Buffer& triangles);
-inline constexpr VkBufferUsageFlags scene_array_usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT;
+// The texel-buffer views of the nodes and triangles; they must outlive the pipeline's use of its descriptors.
+struct SceneArrayViews {
+    BufferView nodes;
+    BufferView triangles;
+};
+// Binds the nodes and triangles: their windows, the uniform-array bindings and the texel-array bindings (the
+// arrays where windows.uniform_arrays or texel_arrays is set, else a stand-in range of the same buffers that
+// is never read). The buffers need the uniform and uniform-texel usages besides the storage bit
+// (scene_array_usage).
+[[nodiscard]] SceneArrayViews bind_scene_arrays(const VulkanContext& context, ComputePipeline& pipeline,
+                                                const StorageWindows& windows, const Buffer& nodes, const Buffer& triangles);
+inline constexpr VkBufferUsageFlags scene_array_usage =
+    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
+// The texel-array bindings count against the device's sampled images per shader (Vulkan spec,
+// maxPerStageDescriptorSampledImages), which bindless textures share.
+inline constexpr std::uint32_t scene_texel_descriptors = 2;
 
 } // namespace rs

@@ -1,8 +1,11 @@
 #include "render/texture_path.h"
 
+#include <algorithm>
+
 #include "gpu/vk_check.h"
 #include "render/bindless_textures.h"
 #include "render/renderer.h"
+#include "render/storage_windows.h"
 
 namespace rs {
 
@@ -44,9 +47,12 @@ TexturePath resolve_texture_path(TexturePath requested, const VulkanContext& con
         return TexturePath::buffers;
     const std::uint32_t elements = BindlessTextures::element_count(textures);
     std::string too_much;
-    if (elements > d.max_sampled_images)
-        too_much = "the scene's " + std::to_string(elements) + " textures exceed the device's " +
-                   std::to_string(d.max_sampled_images) + " sampled images per shader";
+    // The scene's texel arrays take their descriptors from the same limit (render/storage_windows.h).
+    const std::uint32_t available = d.max_sampled_images - std::min(d.max_sampled_images, scene_texel_descriptors);
+    if (elements > available)
+        too_much = "the scene's " + std::to_string(elements) + " textures exceed the " + std::to_string(available) +
+                   " sampled images per shader the device has beside the scene's own " +
+                   std::to_string(scene_texel_descriptors);
     for (const gpu::TextureRecord& r : textures.records)
         if (too_much.empty() && (r.image.y > d.max_image_dimension_2d || r.image.z > d.max_image_dimension_2d))
             too_much = "a " + std::to_string(r.image.y) + "x" + std::to_string(r.image.z) +

@@ -37,6 +37,42 @@ layout(std140, set = 0, binding = RS_BINDING_TRIANGLES_UNIFORM) uniform Triangle
     Triangle uniform_triangles[rs_uniform_triangle_count];
 };
 
+// The nodes and triangles again as uniform texel buffers of RGBA32UI texels, RS_NODE_TEXELS per node and
+// RS_TRIANGLE_TEXELS per triangle: read instead of the windows where RS_SPEC_TEXEL_ARRAYS is set
+// (shared/storage_windows.h, "Texel arrays").
+layout(constant_id = RS_SPEC_TEXEL_ARRAYS) const bool rs_texel_arrays = false;
+layout(set = 0, binding = RS_BINDING_NODES_TEXELS) uniform usamplerBuffer node_texels;
+layout(set = 0, binding = RS_BINDING_TRIANGLES_TEXELS) uniform usamplerBuffer triangle_texels;
+
+WideBvhNode node_from_texels(uint i)
+{
+    const int t = int(i * RS_NODE_TEXELS);
+    WideBvhNode n;
+    n.lo_x = uintBitsToFloat(texelFetch(node_texels, t));
+    n.hi_x = uintBitsToFloat(texelFetch(node_texels, t + 1));
+    n.lo_y = uintBitsToFloat(texelFetch(node_texels, t + 2));
+    n.hi_y = uintBitsToFloat(texelFetch(node_texels, t + 3));
+    n.lo_z = uintBitsToFloat(texelFetch(node_texels, t + 4));
+    n.hi_z = uintBitsToFloat(texelFetch(node_texels, t + 5));
+    n.child = texelFetch(node_texels, t + 6);
+    return n;
+}
+
+Triangle triangle_from_texels(uint i)
+{
+    const int t = int(i * RS_TRIANGLE_TEXELS);
+    const uvec4 a = texelFetch(triangle_texels, t), b = texelFetch(triangle_texels, t + 1),
+                c = texelFetch(triangle_texels, t + 2);
+    Triangle tri;
+    tri.v0 = uintBitsToFloat(a.xyz);
+    tri.material = a.w;
+    tri.v1 = uintBitsToFloat(b.xyz);
+    tri.source = b.w;
+    tri.v2 = uintBitsToFloat(c.xyz);
+    tri.flags = c.w;
+    return tri;
+}
+
 // The window of element i is not uniform (neighbouring rays visit different nodes), so it selects among
 // constant indices rather than indexing the descriptor array, which would need
 // shaderStorageBufferArrayNonUniformIndexing (descriptor indexing). One branch per window.
@@ -57,12 +93,16 @@ WideBvhNode load_node(uint i)
 {
     if (rs_uniform_arrays)
         return uniform_nodes[i];
+    if (rs_texel_arrays)
+        return node_from_texels(i);
     RS_WINDOWED_LOAD(node_windows, nodes, i, rs_node_window_shift)
 }
 Triangle load_triangle(uint i)
 {
     if (rs_uniform_arrays)
         return uniform_triangles[i];
+    if (rs_texel_arrays)
+        return triangle_from_texels(i);
     RS_WINDOWED_LOAD(triangle_windows, triangles, i, rs_primitive_window_shift)
 }
 TriangleShading load_shading(uint i) { RS_WINDOWED_LOAD(shading_windows, shading, i, rs_primitive_window_shift) }

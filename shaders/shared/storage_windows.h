@@ -37,10 +37,15 @@ RS_CONST(uint, RS_SPEC_PRIMITIVE_WINDOW_SHIFT, RS_SPEC_COUNT + 2u); // log2 of t
 RS_CONST(uint, RS_SPEC_UNIFORM_ARRAYS, RS_SPEC_COUNT + 3u);         // bool: nodes and triangles read as uniform buffers
 RS_CONST(uint, RS_SPEC_UNIFORM_NODE_COUNT, RS_SPEC_COUNT + 4u);     // WideBvhNodes in that uniform block (>= 1)
 RS_CONST(uint, RS_SPEC_UNIFORM_TRIANGLE_COUNT, RS_SPEC_COUNT + 5u); // Triangles in that uniform block (>= 1)
-RS_CONST(uint, RS_SPEC_WINDOWS_END, RS_SPEC_COUNT + 6u);            // one past the last of these IDs
+RS_CONST(uint, RS_SPEC_TEXEL_ARRAYS, RS_SPEC_COUNT + 6u);           // bool: nodes and triangles read as texel buffers
+RS_CONST(uint, RS_SPEC_WINDOWS_END, RS_SPEC_COUNT + 7u);            // one past the last of these IDs
+// 16-byte texels per record in the texel-buffer reading of the arrays.
+RS_CONST(uint, RS_NODE_TEXELS, 7u);
+RS_CONST(uint, RS_TRIANGLE_TEXELS, 3u);
 
 #ifdef __cplusplus
 static_assert(RS_STORAGE_WINDOWS == 4, "lib/storage_windows.glsl has one branch per window");
+static_assert(sizeof(WideBvhNode) == 16 * RS_NODE_TEXELS && sizeof(Triangle) == 16 * RS_TRIANGLE_TEXELS);
 } // namespace rs::gpu
 #endif
 #endif
