@@ -101,10 +101,9 @@ void print_stats(const PackedScene& packed, const Renderer& renderer)
         std::fprintf(stderr, "raystack: instancing: none (no mesh is placed twice; a single-level BVH)\n");
     const StorageWindows& w = renderer.storage_windows();
     std::fprintf(stderr, "raystack: nodes and triangles: %s\n",
-                 w.uniform_arrays ? "uniform buffers (a CPU device and arrays within maxUniformBufferRange, "
-                                    "shaders/shared/storage_windows.h)"
-                 : w.windowed     ? "storage buffers, in windows of maxStorageBufferRange"
-                                  : "storage buffers");
+                 w.texel_arrays ? "texel buffers (a CPU device, shaders/shared/storage_windows.h)"
+                 : w.windowed   ? "storage buffers, in windows of maxStorageBufferRange"
+                                : "storage buffers");
 }
 
 // Every device buffer the renderer holds, so that memory against one copy of each mesh shows.

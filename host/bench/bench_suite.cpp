@@ -480,7 +480,7 @@ void Suite::bench_scene(const BenchScene& scene)
             gpu_hits = gpu->hits();
             json j = what;
             j.update({{"tracer", "raystack-gpu"}, {"threads", 0},
-                      {"uniform_arrays", gpu->storage_windows().uniform_arrays}}); // render/storage_windows.h
+                      {"texel_arrays", gpu->storage_windows().texel_arrays}}); // render/storage_windows.h
             report_.add(j, f.gpu);
         } else {
             f.gpu_skipped = true;

@@ -148,7 +148,7 @@ struct Throughput {
     double rays_per_sample = 0.0;
     RenderCounts counts;
     bool timestamps = false;
-    bool uniform_arrays = false; // nodes and triangles read from uniform buffers (render/storage_windows.h)
+    bool texel_arrays = false; // nodes and triangles read as texel buffers (render/storage_windows.h)
 };
 
 // The scene packed as the renderer packs it, or with the BVH costs the command line gives instead.
@@ -198,7 +198,7 @@ Throughput measure_throughput(const VulkanContext& context, const Camera& camera
     t.samples_per_second = summarise(gpu_rates);
     t.wall_samples_per_second = summarise(wall_rates);
     t.counts = renderer.counts();
-    t.uniform_arrays = renderer.storage_windows().uniform_arrays;
+    t.texel_arrays = renderer.storage_windows().texel_arrays;
     t.rays_per_sample = double(t.counts.rays - rays_start) / (samples * repeats);
     return t;
 }
@@ -218,7 +218,7 @@ struct Curve {
     Measurement gpu_samples_per_second;  // raystack only
     std::string timing;
     RenderCounts counts;
-    bool uniform_arrays = false;
+    bool texel_arrays = false;
     std::vector<ErrorPoint> error_points() const
     {
         std::vector<ErrorPoint> e;
@@ -275,7 +275,7 @@ Curve render_curve(const VulkanContext& context, const Scene& scene, const Packe
     curve.gpu_samples_per_second = summarise(gpu_rates);
     curve.timing = "wall clock around each batch of dispatches";
     curve.counts = renderer.counts();
-    curve.uniform_arrays = renderer.storage_windows().uniform_arrays;
+    curve.texel_arrays = renderer.storage_windows().texel_arrays;
     return curve;
 }
 
@@ -447,7 +447,7 @@ void throughput_part(const VulkanContext& context, const PathPlan& plan, const P
             json gpu = base;
             gpu["timing"] = t.timestamps ? "GPU timestamps" : "wall clock (no timestamps on this device)";
             gpu["rays_per_sample"] = t.rays_per_sample;
-            gpu["uniform_arrays"] = t.uniform_arrays;
+            gpu["texel_arrays"] = t.texel_arrays;
             gpu["truncated_invocations"] = t.counts.truncated_invocations;
             gpu["nonfinite_samples"] = t.counts.nonfinite_samples;
             report.add(gpu, t.samples_per_second);
@@ -547,7 +547,7 @@ void end_to_end_part(const VulkanContext& context, const PathPlan& plan, const P
                 << curve.counts.nonfinite_samples << " NaN/Inf samples dropped\n";
         json curve_base = base;
         curve_base["sampler"] = &curve == &ours[0] ? "sobol" : "independent";
-        curve_base["uniform_arrays"] = curve.uniform_arrays;
+        curve_base["texel_arrays"] = curve.texel_arrays;
         curve_base["truncated_invocations"] = curve.counts.truncated_invocations;
         curve_base["nonfinite_samples"] = curve.counts.nonfinite_samples;
         record_curve(report, curve_base, curve);

@@ -29,8 +29,6 @@ struct Limits {
     std::uint64_t range = 0;          // maxStorageBufferRange
     std::uint64_t alignment = 0;      // minStorageBufferOffsetAlignment
     std::uint64_t allocation = 0;     // maxMemoryAllocationSize (Vulkan 1.1 core, VkPhysicalDeviceMaintenance3Properties)
-    std::uint64_t uniform_range = 0;  // maxUniformBufferRange
-    std::uint32_t uniform_buffers = 0; // maxPerStageDescriptorUniformBuffers
     std::uint64_t texel_elements = 0;  // maxTexelBufferElements
     bool texel_format = false;         // RGBA32UI uniform texel buffers (mandatory in Vulkan 1.2, checked anyway)
 };
@@ -44,7 +42,7 @@ Limits limits_of(const VulkanContext& context)
     VkFormatProperties format;
     vkGetPhysicalDeviceFormatProperties(context.physical_device(), kTexelFormat, &format);
     return {l.maxStorageBufferRange, std::max<VkDeviceSize>(l.minStorageBufferOffsetAlignment, 1), m3.maxMemoryAllocationSize,
-            l.maxUniformBufferRange, l.maxPerStageDescriptorUniformBuffers, l.maxTexelBufferElements,
+            l.maxTexelBufferElements,
             (format.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT) != 0};
 }
 
@@ -91,9 +89,6 @@ std::vector<std::uint32_t> specialization_with(std::vector<std::uint32_t> traver
     traversal[gpu::RS_SPEC_WINDOWED] = windows.windowed ? 1u : 0u;
     traversal[gpu::RS_SPEC_NODE_WINDOW_SHIFT] = windows.node_shift;
     traversal[gpu::RS_SPEC_PRIMITIVE_WINDOW_SHIFT] = windows.primitive_shift;
-    traversal[gpu::RS_SPEC_UNIFORM_ARRAYS] = windows.uniform_arrays ? 1u : 0u;
-    traversal[gpu::RS_SPEC_UNIFORM_NODE_COUNT] = windows.uniform_nodes;
-    traversal[gpu::RS_SPEC_UNIFORM_TRIANGLE_COUNT] = windows.uniform_triangles;
     traversal[gpu::RS_SPEC_TEXEL_ARRAYS] = windows.texel_arrays ? 1u : 0u;
     return traversal;
 }
@@ -111,16 +106,7 @@ StorageWindows plan_storage_windows(const VulkanContext& context, std::uint64_t 
     check_array(context, limits, nodes, sizeof(gpu::WideBvhNode), w.node_shift, "BVH nodes");
     check_array(context, limits, primitives, sizeof(gpu::Triangle), w.primitive_shift, "triangles");
     w.windowed = nodes > (std::uint64_t(1) << w.node_shift) || primitives > (std::uint64_t(1) << w.primitive_shift);
-    // The frame's uniform buffer and the two arrays'.
-    w.uniform_arrays = caps.uniform_arrays && !w.windowed && context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU &&
-                       limits.uniform_buffers >= 3 && nodes > 0 && primitives > 0 &&
-                       nodes * sizeof(gpu::WideBvhNode) <= limits.uniform_range &&
-                       primitives * sizeof(gpu::Triangle) <= limits.uniform_range;
-    if (w.uniform_arrays) {
-        w.uniform_nodes = std::uint32_t(nodes);
-        w.uniform_triangles = std::uint32_t(primitives);
-    }
-    w.texel_arrays = caps.texel_arrays && !w.uniform_arrays && context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU &&
+    w.texel_arrays = caps.texel_arrays && context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU &&
                      limits.texel_format && nodes > 0 && primitives > 0 &&
                      nodes * gpu::RS_NODE_TEXELS <= limits.texel_elements &&
                      primitives * gpu::RS_TRIANGLE_TEXELS <= limits.texel_elements;
@@ -130,8 +116,7 @@ StorageWindows plan_storage_windows(const VulkanContext& context, std::uint64_t 
 std::vector<VkDescriptorType> scene_descriptor_types(std::uint32_t binding_count)
 {
     std::vector<VkDescriptorType> types(binding_count, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    for (std::uint32_t b : {gpu::RS_BINDING_FRAME, gpu::RS_BINDING_NODES_UNIFORM, gpu::RS_BINDING_TRIANGLES_UNIFORM})
-        types.at(b) = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    types.at(gpu::RS_BINDING_FRAME) = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     for (std::uint32_t b : {gpu::RS_BINDING_NODES_TEXELS, gpu::RS_BINDING_TRIANGLES_TEXELS})
         types.at(b) = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     return types;
@@ -150,12 +135,6 @@ SceneArrayViews bind_scene_arrays(const VulkanContext& context, ComputePipeline&
     pipeline.bind_texel_buffer(gpu::RS_BINDING_TRIANGLES_TEXELS, views.triangles.handle());
     bind_storage_windows(pipeline, gpu::RS_BINDING_NODES, nodes, sizeof(gpu::WideBvhNode), windows.node_shift);
     bind_storage_windows(pipeline, gpu::RS_BINDING_TRIANGLES, triangles, sizeof(gpu::Triangle), windows.primitive_shift);
-    // Exactly the shader's blocks, uniform_nodes and uniform_triangles elements (the stand-in's single element
-    // is never read: the kernel is specialised not to).
-    pipeline.bind_buffer_range(gpu::RS_BINDING_NODES_UNIFORM, 0, nodes, 0,
-                               std::min<VkDeviceSize>(nodes.size(), VkDeviceSize(windows.uniform_nodes) * sizeof(gpu::WideBvhNode)));
-    pipeline.bind_buffer_range(gpu::RS_BINDING_TRIANGLES_UNIFORM, 0, triangles, 0,
-                               std::min<VkDeviceSize>(triangles.size(), VkDeviceSize(windows.uniform_triangles) * sizeof(gpu::Triangle)));
     return views;
 }
 

@@ -18,26 +18,19 @@
 namespace rs {
 
 // Caps on the windows below the device's maxStorageBufferRange, in bytes per window (0: no cap), so that tests
-// see a small scene span several windows of each array; and whether the uniform arrays may be used.
+// see a small scene span several windows of each array; and whether the texel arrays may be used.
 struct StorageWindowCaps {
     std::uint64_t node_bytes = 0;
     std::uint64_t primitive_bytes = 0;
-    bool uniform_arrays = true; // false: never (tests, and the bench's side-by-side)
-    bool texel_arrays = true;   // false: never
+    bool texel_arrays = true; // false: never (tests)
 };
 
 struct StorageWindows {
     std::uint32_t node_shift = 0;      // log2 of the WideBvhNodes per window
     std::uint32_t primitive_shift = 0; // log2 of the primitives per window (Triangle, TriangleShading, TriangleTexcoords)
     bool windowed = false;             // some array spans more than one window
-    // The nodes and triangles are read from uniform buffers (shared/storage_windows.h, "Uniform arrays"):
-    // a CPU device, the arrays unwindowed and within maxUniformBufferRange, and uniform-buffer descriptors
-    // to spare. The counts size the shader's blocks (1 when unused).
-    bool uniform_arrays = false;
-    std::uint32_t uniform_nodes = 1;
-    std::uint32_t uniform_triangles = 1;
-    // Otherwise, on a CPU device, the nodes and triangles are read as uniform texel buffers (shared/
-    // storage_windows.h, "Texel arrays") where both fit maxTexelBufferElements.
+    // The nodes and triangles are read as uniform texel buffers (shared/storage_windows.h, "Texel arrays"):
+    // a CPU device, and both arrays within maxTexelBufferElements.
     bool texel_arrays = false;
 };
 
@@ -64,7 +57,7 @@ void bind_storage_windows(ComputePipeline& pipeline, std::uint32_t binding, cons
 std::vector<std::uint32_t> storage_window_descriptor_counts(std::uint32_t binding_count);
 
 // Descriptor types for a set of `binding_count` bindings that includes shared/layout.h's: storage buffers
-// but for the frame's and the uniform arrays' uniform buffers.
+// but for the frame's uniform buffer and the texel arrays' uniform texel buffers.
 std::vector<VkDescriptorType> scene_descriptor_types(std::uint32_t binding_count);
 
 // The texel-buffer views of the nodes and triangles; they must outlive the pipeline's use of its descriptors.
@@ -72,14 +65,13 @@ struct SceneArrayViews {
     BufferView nodes;
     BufferView triangles;
 };
-// Binds the nodes and triangles: their windows, the uniform-array bindings and the texel-array bindings (the
-// arrays where windows.uniform_arrays or texel_arrays is set, else a stand-in range of the same buffers that
-// is never read). The buffers need the uniform and uniform-texel usages besides the storage bit
-// (scene_array_usage).
+// Binds the nodes and triangles: their windows and the texel-array bindings (views of the whole arrays where
+// windows.texel_arrays is set, else a stand-in texel of the same buffers that is never read). The buffers
+// need the uniform-texel usage besides the storage bit (scene_array_usage).
 [[nodiscard]] SceneArrayViews bind_scene_arrays(const VulkanContext& context, ComputePipeline& pipeline,
                                                 const StorageWindows& windows, const Buffer& nodes, const Buffer& triangles);
 inline constexpr VkBufferUsageFlags scene_array_usage =
-    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
+    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
 // The texel-array bindings count against the device's sampled images per shader (Vulkan spec,
 // maxPerStageDescriptorSampledImages), which bindless textures share.
 inline constexpr std::uint32_t scene_texel_descriptors = 2;

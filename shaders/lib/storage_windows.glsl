@@ -25,18 +25,6 @@ shading_windows[RS_STORAGE_WINDOWS];
 layout(std430, set = 0, binding = RS_BINDING_TEXCOORDS) readonly buffer TexcoordBlock { TriangleTexcoords texcoords[]; }
 texcoord_windows[RS_STORAGE_WINDOWS];
 
-// The nodes and triangles again as uniform buffers (shared/storage_windows.h, "Uniform arrays"), sized by
-// the host to the scene's arrays: read instead of the windows where RS_SPEC_UNIFORM_ARRAYS is set. std140
-// lays out both structs as std430 does (members of 16-byte vectors, or a vec3 and a scalar in 16 bytes).
-layout(constant_id = RS_SPEC_UNIFORM_ARRAYS) const bool rs_uniform_arrays = false;
-layout(constant_id = RS_SPEC_UNIFORM_NODE_COUNT) const uint rs_uniform_node_count = 1u;
-layout(constant_id = RS_SPEC_UNIFORM_TRIANGLE_COUNT) const uint rs_uniform_triangle_count = 1u;
-layout(std140, set = 0, binding = RS_BINDING_NODES_UNIFORM) uniform NodeUniformBlock { WideBvhNode uniform_nodes[rs_uniform_node_count]; };
-layout(std140, set = 0, binding = RS_BINDING_TRIANGLES_UNIFORM) uniform TriangleUniformBlock
-{
-    Triangle uniform_triangles[rs_uniform_triangle_count];
-};
-
 // The nodes and triangles again as uniform texel buffers of RGBA32UI texels, RS_NODE_TEXELS per node and
 // RS_TRIANGLE_TEXELS per triangle: read instead of the windows where RS_SPEC_TEXEL_ARRAYS is set
 // (shared/storage_windows.h, "Texel arrays").
@@ -91,16 +79,12 @@ Triangle triangle_from_texels(uint i)
 
 WideBvhNode load_node(uint i)
 {
-    if (rs_uniform_arrays)
-        return uniform_nodes[i];
     if (rs_texel_arrays)
         return node_from_texels(i);
     RS_WINDOWED_LOAD(node_windows, nodes, i, rs_node_window_shift)
 }
 Triangle load_triangle(uint i)
 {
-    if (rs_uniform_arrays)
-        return uniform_triangles[i];
     if (rs_texel_arrays)
         return triangle_from_texels(i);
     RS_WINDOWED_LOAD(triangle_windows, triangles, i, rs_primitive_window_shift)

@@ -33,11 +33,9 @@ RS_CONST(uint, RS_BINDING_TEXTURES, 10u);    // TextureRecord[] (shared/texture_
 RS_CONST(uint, RS_BINDING_TEXELS, 11u);      // uint[]: RGBA8 texels of every texture
 RS_CONST(uint, RS_BINDING_TEXCOORDS, 12u);   // TriangleTexcoords[] in the leaf order of Triangle[]
 RS_CONST(uint, RS_BINDING_INSTANCES, 13u);   // Instance[]: the placements of the two-level BVH (docs/instancing.md)
-RS_CONST(uint, RS_BINDING_NODES_UNIFORM, 14u);     // WideBvhNode[] again, as a uniform buffer (storage_windows.h)
-RS_CONST(uint, RS_BINDING_TRIANGLES_UNIFORM, 15u); // Triangle[] again, as a uniform buffer
-RS_CONST(uint, RS_BINDING_NODES_TEXELS, 16u);      // WideBvhNode[] again, as RGBA32UI texels (storage_windows.h)
-RS_CONST(uint, RS_BINDING_TRIANGLES_TEXELS, 17u);  // Triangle[] again, as RGBA32UI texels
-RS_CONST(uint, RS_BINDING_COUNT, 18u);
+RS_CONST(uint, RS_BINDING_NODES_TEXELS, 14u);     // WideBvhNode[] again, as RGBA32UI texels (storage_windows.h)
+RS_CONST(uint, RS_BINDING_TRIANGLES_TEXELS, 15u); // Triangle[] again, as RGBA32UI texels
+RS_CONST(uint, RS_BINDING_COUNT, 16u);
 
 // Compute workgroup size of every integrator: 8x8 = 64 invocations, a multiple of lavapipe's 8-wide and
 // NVIDIA's 32-wide subgroups.

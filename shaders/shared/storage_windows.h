@@ -7,14 +7,15 @@
 // ones (WideBvhNode[], Triangle[], TriangleShading[], TriangleTexcoords[]); lib/storage_windows.glsl reads
 // them and host/render/storage_windows.h binds them. Valid C++ and GLSL like shared/layout.h.
 //
-// Uniform arrays: where the nodes and triangles fit one window and a uniform buffer
-// (maxUniformBufferRange: 64 KiB on lavapipe, a few hundred nodes and a thousand triangles) on a CPU
-// device, they are bound a second time as uniform buffers and the traversal reads them there. llvmpipe
-// loads a storage buffer whose address differs between lanes lane by lane, each element a bounds check and
-// a branch (Mesa 22.3; 28 such loops for one 112-byte node), but gathers from a uniform buffer with vector
-// gathers: the path tracer's samples/s on the shared Cornell box rose 1.35x on Mesa 22.3 and 1.38x on Mesa 25,
-// on the project's Cornell box 1.27x and 1.22x (docs/benchmarks.md, 2026-12-22). GPUs keep storage buffers: their uniform buffers are made for addresses
-// the same across a subgroup and serialise divergent ones.
+// Texel arrays: on a CPU device the nodes and triangles are bound a second time, as uniform texel buffers of
+// RGBA32UI texels (RS_NODE_TEXELS per node, RS_TRIANGLE_TEXELS per triangle, the records' own bytes), and
+// the traversal reads them with texelFetch. llvmpipe loads a storage buffer whose address differs between
+// lanes lane by lane, each element a bounds check and a branch (Mesa 22.3; 28 such loops for one 112-byte
+// node), but fetches texels with vector gathers. One view spans the whole array (maxTexelBufferElements:
+// 2^27 on lavapipe), so windowed scenes read texels too. Measured (docs/benchmarks.md, 2026-12-22, second
+// session): 2-3x the incoherent rays/s of a 4M-triangle soup on Mesa 22.3 and 1.4x on Mesa 25, and 1.2-1.3x
+// the path tracer's samples/s on the Cornell box over the uniform buffers these replaced. GPUs keep storage
+// buffers, which their memory paths serve as they are.
 #ifndef RAYSTACK_SHADERS_SHARED_STORAGE_WINDOWS_H
 #define RAYSTACK_SHADERS_SHARED_STORAGE_WINDOWS_H
 
@@ -34,11 +35,8 @@ RS_CONST(uint, RS_STORAGE_WINDOWS, 4u);
 RS_CONST(uint, RS_SPEC_WINDOWED, RS_SPEC_COUNT);                   // bool: some array spans several windows
 RS_CONST(uint, RS_SPEC_NODE_WINDOW_SHIFT, RS_SPEC_COUNT + 1u);      // log2 of the WideBvhNodes per window
 RS_CONST(uint, RS_SPEC_PRIMITIVE_WINDOW_SHIFT, RS_SPEC_COUNT + 2u); // log2 of the primitives per window
-RS_CONST(uint, RS_SPEC_UNIFORM_ARRAYS, RS_SPEC_COUNT + 3u);         // bool: nodes and triangles read as uniform buffers
-RS_CONST(uint, RS_SPEC_UNIFORM_NODE_COUNT, RS_SPEC_COUNT + 4u);     // WideBvhNodes in that uniform block (>= 1)
-RS_CONST(uint, RS_SPEC_UNIFORM_TRIANGLE_COUNT, RS_SPEC_COUNT + 5u); // Triangles in that uniform block (>= 1)
-RS_CONST(uint, RS_SPEC_TEXEL_ARRAYS, RS_SPEC_COUNT + 6u);           // bool: nodes and triangles read as texel buffers
-RS_CONST(uint, RS_SPEC_WINDOWS_END, RS_SPEC_COUNT + 7u);            // one past the last of these IDs
+RS_CONST(uint, RS_SPEC_TEXEL_ARRAYS, RS_SPEC_COUNT + 3u);           // bool: nodes and triangles read as texel buffers
+RS_CONST(uint, RS_SPEC_WINDOWS_END, RS_SPEC_COUNT + 4u);            // one past the last of these IDs
 // 16-byte texels per record in the texel-buffer reading of the arrays.
 RS_CONST(uint, RS_NODE_TEXELS, 7u);
 RS_CONST(uint, RS_TRIANGLE_TEXELS, 3u);

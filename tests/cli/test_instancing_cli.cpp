@@ -56,8 +56,8 @@ TEST(InstancingCli, StatsReportInstancesAndDeviceMemoryConsistently)
     EXPECT_EQ(number(inst, 5), 1u);
     EXPECT_EQ(number(inst, 6), 3u);
 
-    // How the traversal reads them: uniform buffers on a CPU device (two triangles fit), else storage buffers.
-    EXPECT_TRUE(std::regex_search(r.err, std::regex(R"(nodes and triangles: (uniform|storage) buffers)"))) << r.err;
+    // How the traversal reads them: texel buffers on a CPU device, else storage buffers.
+    EXPECT_TRUE(std::regex_search(r.err, std::regex(R"(nodes and triangles: (texel|storage) buffers)"))) << r.err;
     std::smatch mem;
     ASSERT_TRUE(std::regex_search(r.err, mem, std::regex(R"(device memory: (\d+) bytes \(([^)]*)\))"))) << r.err;
     std::map<std::string, std::uint64_t> parts;

@@ -74,7 +74,7 @@ TEST_F(HostMemoryGpu, SmallBuffersStayTheDrivers)
 TEST_F(HostMemoryGpu, TraceThroughImportedArraysMatchesTheCpuTraversal)
 {
     // About 60k triangles: about 3 MiB of triangles and 1.5-2 MiB of 4-wide nodes, so at least the
-    // triangles are imported; too large for the uniform arrays (render/storage_windows.h).
+    // triangles are imported.
     const bench::BenchScene scene = bench::generate_scene(bench::Generator::random_triangles, 60000, 11);
     const bench::TracedScene traced = bench::prepare_scene(scene.positions, {});
     ASSERT_GE(traced.triangles.size() * sizeof(gpu::Triangle), std::size_t{2} << 20);

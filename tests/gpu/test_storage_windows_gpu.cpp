@@ -37,11 +37,14 @@
 namespace rs {
 namespace {
 
-// 2^8 4-wide nodes (112 bytes) and 2^10 triangles (48 bytes) per window.
-constexpr StorageWindowCaps kTraceWindows{256 * 112, 1024 * 48};
+// 2^8 4-wide nodes (112 bytes) and 2^10 triangles (48 bytes) per window; never texel arrays, which would
+// read the nodes and triangles around the windows.
+constexpr StorageWindowCaps kTraceWindows{256 * 112, 1024 * 48, false};
 // 2^5 nodes and 2^8 primitives per window: the test scenes' 100-110 nodes (small scenes get small leaves,
 // bvh_options_for) and 300-1000 primitives span several.
-constexpr StorageWindowCaps kRenderWindows{32 * 112, 256 * 48};
+constexpr StorageWindowCaps kRenderWindows{32 * 112, 256 * 48, false};
+// Storage buffers only, unwindowed.
+constexpr StorageWindowCaps kStorageArrays{0, 0, false};
 
 class StorageWindowsGpu : public ::testing::Test {
 protected:
@@ -202,56 +205,52 @@ TEST_F(StorageWindowsGpu, SceneWithinOneWindowIsNotWindowed)
     EXPECT_GT(std::uint64_t(sizeof(gpu::Triangle)) << (w.primitive_shift + 1), context.info().max_storage_buffer_range);
 }
 
-// Uniform arrays (shared/storage_windows.h): a CPU device reads the nodes and triangles of a scene within
-// maxUniformBufferRange from uniform buffers; GPUs, larger or windowed scenes, and callers that say no keep
-// the storage buffers.
-TEST_F(StorageWindowsGpu, SmallScenesOnCpuDevicesReadUniformArrays)
+// Texel arrays (shared/storage_windows.h): a CPU device reads the nodes and triangles as uniform texel
+// buffers, windowed or not; GPUs and callers that say no keep the storage buffers.
+TEST_F(StorageWindowsGpu, CpuDevicesReadTexelArrays)
 {
     const bool cpu = context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
-    const StorageWindows small = plan_storage_windows(context, 100, 1000);
-    EXPECT_EQ(small.uniform_arrays, cpu);
-    if (small.uniform_arrays) {
-        EXPECT_EQ(small.uniform_nodes, 100u);
-        EXPECT_EQ(small.uniform_triangles, 1000u);
-    }
-    // The kernel is specialised to read them, with its blocks sized to the arrays.
-    const std::vector<std::uint32_t> spec = specialization_with(std::vector<std::uint32_t>(gpu::RS_SPEC_WINDOWED, 0u), small);
-    ASSERT_EQ(spec.size(), gpu::RS_SPEC_WINDOWS_END);
-    EXPECT_EQ(spec[gpu::RS_SPEC_UNIFORM_ARRAYS], small.uniform_arrays ? 1u : 0u);
-    EXPECT_EQ(spec[gpu::RS_SPEC_UNIFORM_NODE_COUNT], small.uniform_nodes);
-    EXPECT_EQ(spec[gpu::RS_SPEC_UNIFORM_TRIANGLE_COUNT], small.uniform_triangles);
+    EXPECT_EQ(plan_storage_windows(context, 100, 1000).texel_arrays, cpu);
+    const StorageWindows large = plan_storage_windows(context, 300000, 1000000);
+    EXPECT_EQ(large.texel_arrays, cpu);
+    const std::vector<std::uint32_t> spec = specialization_with(std::vector<std::uint32_t>(gpu::RS_SPEC_WINDOWED, 0u), large);
+    EXPECT_EQ(spec[gpu::RS_SPEC_TEXEL_ARRAYS], large.texel_arrays ? 1u : 0u);
+    EXPECT_FALSE(plan_storage_windows(context, 300000, 1000000, kStorageArrays).texel_arrays);
+    // Windowed storage buffers do not stop texel arrays: the views span the whole arrays.
+    EXPECT_EQ(plan_storage_windows(context, 100, 1000, {32 * 112, 256 * 48}).texel_arrays, cpu);
+    // Beyond maxTexelBufferElements (at least 65536: Vulkan 1.2, table 53), storage buffers again.
     VkPhysicalDeviceProperties properties;
     vkGetPhysicalDeviceProperties(context.physical_device(), &properties);
-    const std::uint64_t over = properties.limits.maxUniformBufferRange / sizeof(gpu::Triangle) + 1;
-    EXPECT_FALSE(plan_storage_windows(context, 100, over).uniform_arrays) << over << " triangles";
-    EXPECT_FALSE(plan_storage_windows(context, 100, 1000, {0, 0, false}).uniform_arrays);
-    EXPECT_FALSE(plan_storage_windows(context, 100, 1000, kRenderWindows).uniform_arrays) << "windowed";
+    const std::uint64_t over = properties.limits.maxTexelBufferElements / gpu::RS_TRIANGLE_TEXELS + 1;
+    if (over < (std::uint64_t(gpu::RS_STORAGE_WINDOWS) << 21)) { // else no plan of that many triangles exists
+        EXPECT_FALSE(plan_storage_windows(context, 100, over).texel_arrays) << over << " triangles";
+    }
 }
 
 // The same kernels but for the loads: the images must be equal.
-TEST_F(StorageWindowsGpu, RenderFromUniformArraysEqualsRenderFromStorageBuffers)
+TEST_F(StorageWindowsGpu, RenderFromTexelArraysEqualsRenderFromStorageBuffers)
 {
     const Scene scene = test::showcase_scene();
     const PackedScene packed = pack_scene(scene);
     const StorageWindows w = plan_storage_windows(context, device_bvh(packed).nodes.size(), packed.triangles.size());
-    if (!w.uniform_arrays)
-        GTEST_SKIP() << "this device reads no uniform arrays (" << context.info().name << ")";
+    if (!w.texel_arrays)
+        GTEST_SKIP() << "this device reads no texel arrays (" << context.info().name << ")";
     for (const std::string integrator : {"raycast", "whitted", "path"}) {
         const std::uint32_t spp = integrator == "raycast" ? 1 : 4;
         expect_equal_images(render(packed, *scene.camera, integrator, spp, {}),
-                            render(packed, *scene.camera, integrator, spp, {0, 0, false}),
-                            integrator + " from uniform against storage arrays");
+                            render(packed, *scene.camera, integrator, spp, kStorageArrays),
+                            integrator + " from texel against storage arrays");
     }
 }
 
-// The bench's trace kernel through uniform arrays, against the CPU traversal.
-TEST_F(StorageWindowsGpu, ClosestAndAnyHitsFromUniformArraysMatchTheCpuTraversal)
+// The bench's trace kernel through texel arrays, against the CPU traversal.
+TEST_F(StorageWindowsGpu, ClosestAndAnyHitsFromTexelArraysMatchTheCpuTraversal)
 {
-    const bench::BenchScene scene = bench::generate_scene(bench::Generator::displaced_sphere, 1000, 3);
+    const bench::BenchScene scene = bench::generate_scene(bench::Generator::random_triangles, 5000, 3);
     const bench::TracedScene traced = bench::prepare_scene(scene.positions, {});
     bench::GpuTracer tracer(context, traced, bench::TraceBackend::bvh);
-    if (!tracer.storage_windows().uniform_arrays)
-        GTEST_SKIP() << "this device reads no uniform arrays (" << context.info().name << ")";
+    if (!tracer.storage_windows().texel_arrays)
+        GTEST_SKIP() << "this device reads no texel arrays (" << context.info().name << ")";
     const std::vector<gpu::TraceRay> rays = bench::incoherent_rays(scene.bounds(), 4096, 11);
     for (bool any_hit : {false, true}) {
         std::size_t edges = 0;
