@@ -28,9 +28,13 @@ texcoord_windows[RS_STORAGE_WINDOWS];
 // The nodes and triangles again as uniform texel buffers of RGBA32UI texels, RS_NODE_TEXELS per node and
 // RS_TRIANGLE_TEXELS per triangle: read instead of the windows where RS_SPEC_TEXEL_ARRAYS is set
 // (shared/storage_windows.h, "Texel arrays").
+// Declared as textures without a sampler (GL_EXT_samplerless_texture_functions): a sampled image of buffer
+// dimension is invalid SPIR-V from version 1.6 on (the SPIR-V spec, OpTypeSampledImage), and texelFetch
+// needs no sampler.
+#extension GL_EXT_samplerless_texture_functions : require
 layout(constant_id = RS_SPEC_TEXEL_ARRAYS) const bool rs_texel_arrays = false;
-layout(set = 0, binding = RS_BINDING_NODES_TEXELS) uniform usamplerBuffer node_texels;
-layout(set = 0, binding = RS_BINDING_TRIANGLES_TEXELS) uniform usamplerBuffer triangle_texels;
+layout(set = 0, binding = RS_BINDING_NODES_TEXELS) uniform utextureBuffer node_texels;
+layout(set = 0, binding = RS_BINDING_TRIANGLES_TEXELS) uniform utextureBuffer triangle_texels;
 
 WideBvhNode node_from_texels(uint i)
 {
