@@ -4,27 +4,26 @@
 
 namespace rs {
 
-BufferView::BufferView(const VulkanContext& context, const Buffer& buffer, VkFormat format, VkDeviceSize offset,
-                       VkDeviceSize range)
-    : device_(context.device())
+namespace {
+
+VkBufferView create_view(VkDevice device, const Buffer& buffer, VkFormat format, VkDeviceSize offset, VkDeviceSize range)
 {
     VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
     info.buffer = buffer.handle();
     info.format = format;
     info.offset = offset;
     info.range = range;
-    vk_check(vkCreateBufferView(device_, &info, nullptr, &view_), "vkCreateBufferView");
+    VkBufferView view = VK_NULL_HANDLE;
+    vk_check(vkCreateBufferView(device, &info, nullptr, &view), "vkCreateBufferView");
+    return view;
 }
 
-BufferView::BufferView(BufferView&& other) noexcept : device_(other.device_), view_(other.view_)
-{
-    other.view_ = VK_NULL_HANDLE;
-}
+} // namespace
 
-BufferView::~BufferView()
+BufferView::BufferView(const VulkanContext& context, const Buffer& buffer, VkFormat format, VkDeviceSize offset,
+                       VkDeviceSize range)
+    : DeviceObject(context.device(), create_view(context.device(), buffer, format, offset, range))
 {
-    if (view_)
-        vkDestroyBufferView(device_, view_, nullptr);
 }
 
 } // namespace rs

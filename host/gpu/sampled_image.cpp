@@ -137,9 +137,9 @@ void upload_images(const VulkanContext& context, std::span<SampledImage* const> 
     });
 }
 
-Sampler::Sampler(const VulkanContext& context, VkSamplerAddressMode address_u, VkSamplerAddressMode address_v,
-                 VkFilter mag_filter)
-    : device_(context.device())
+namespace {
+
+VkSampler create_sampler(VkDevice device, VkSamplerAddressMode address_u, VkSamplerAddressMode address_v, VkFilter mag_filter)
 {
     VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
     info.magFilter = mag_filter;
@@ -151,18 +151,17 @@ Sampler::Sampler(const VulkanContext& context, VkSamplerAddressMode address_u, V
     info.minLod = 0.0f;
     info.maxLod = VK_LOD_CLAMP_NONE; // the view's level count clamps
     info.borderColor = VK_BORDER_COLOR_FLOAT_TRANSPARENT_BLACK;
-    vk_check(vkCreateSampler(device_, &info, nullptr, &sampler_), "vkCreateSampler");
+    VkSampler sampler = VK_NULL_HANDLE;
+    vk_check(vkCreateSampler(device, &info, nullptr, &sampler), "vkCreateSampler");
+    return sampler;
 }
 
-Sampler::Sampler(Sampler&& other) noexcept : device_(other.device_), sampler_(other.sampler_)
-{
-    other.sampler_ = VK_NULL_HANDLE;
-}
+} // namespace
 
-Sampler::~Sampler()
+Sampler::Sampler(const VulkanContext& context, VkSamplerAddressMode address_u, VkSamplerAddressMode address_v,
+                 VkFilter mag_filter)
+    : DeviceObject(context.device(), create_sampler(context.device(), address_u, address_v, mag_filter))
 {
-    if (sampler_)
-        vkDestroySampler(device_, sampler_, nullptr);
 }
 
 } // namespace rs

@@ -8,6 +8,7 @@
 
 #include <vulkan/vulkan.h>
 
+#include "gpu/device_object.h"
 #include "gpu/vulkan_context.h"
 
 namespace rs {
@@ -56,20 +57,10 @@ void upload_images(const VulkanContext& context, std::span<SampledImage* const> 
 
 // A sampler: wrap mode per axis, magnification filter, and linear minification between linear mipmaps
 // (trilinear) over every level of the image it is combined with.
-class Sampler {
+class Sampler : public DeviceObject<VkSampler, vkDestroySampler> {
 public:
     Sampler(const VulkanContext& context, VkSamplerAddressMode address_u, VkSamplerAddressMode address_v,
             VkFilter mag_filter);
-    ~Sampler();
-    Sampler(Sampler&& other) noexcept;
-    Sampler(const Sampler&) = delete;
-    Sampler& operator=(const Sampler&) = delete;
-    Sampler& operator=(Sampler&&) = delete;
-    VkSampler handle() const { return sampler_; }
-
-private:
-    VkDevice device_ = VK_NULL_HANDLE;
-    VkSampler sampler_ = VK_NULL_HANDLE;
 };
 
 } // namespace rs

@@ -1,0 +1,32 @@
+// The owner of one Vulkan object that a single vkDestroy* call frees (a buffer view, a sampler): destroyed
+// with its owner, movable, never copied.
+#pragma once
+
+#include <utility>
+
+#include <vulkan/vulkan.h>
+
+namespace rs {
+
+template <class Handle, void (*Destroy)(VkDevice, Handle, const VkAllocationCallbacks*)>
+class DeviceObject {
+public:
+    DeviceObject(VkDevice device, Handle handle) : device_(device), handle_(handle) {}
+    ~DeviceObject()
+    {
+        if (handle_)
+            Destroy(device_, handle_, nullptr);
+    }
+    DeviceObject(DeviceObject&& other) noexcept : device_(other.device_), handle_(std::exchange(other.handle_, VK_NULL_HANDLE)) {}
+    DeviceObject& operator=(DeviceObject&&) = delete;
+    DeviceObject(const DeviceObject&) = delete;
+    DeviceObject& operator=(const DeviceObject&) = delete;
+
+    Handle handle() const { return handle_; }
+
+private:
+    VkDevice device_ = VK_NULL_HANDLE;
+    Handle handle_ = VK_NULL_HANDLE;
+};
+
+} // namespace rs
