@@ -222,7 +222,7 @@ TEST_F(StorageWindowsGpu, CpuDevicesReadTexelArrays)
     VkPhysicalDeviceProperties properties;
     vkGetPhysicalDeviceProperties(context.physical_device(), &properties);
     const std::uint64_t over = properties.limits.maxTexelBufferElements / gpu::RS_TRIANGLE_TEXELS + 1;
-    if (over < (std::uint64_t(gpu::RS_STORAGE_WINDOWS) << 21)) { // else no plan of that many triangles exists
+    if (over <= (std::uint64_t(gpu::RS_STORAGE_WINDOWS) << large.primitive_shift)) { // else no plan of that many exists
         EXPECT_FALSE(plan_storage_windows(context, 100, over).texel_arrays) << over << " triangles";
     }
 }
