@@ -8,7 +8,8 @@
 
 namespace rs {
 
-template <class Handle, void (*Destroy)(VkDevice, Handle, const VkAllocationCallbacks*)>
+// Destroy: the vkDestroy* function (any calling convention: `auto`, so VKAPI_CALL need not be spelled).
+template <class Handle, auto Destroy>
 class DeviceObject {
 public:
     DeviceObject(VkDevice device, Handle handle) : device_(device), handle_(handle) {}

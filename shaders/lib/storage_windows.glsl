@@ -36,6 +36,7 @@ layout(constant_id = RS_SPEC_TEXEL_ARRAYS) const bool rs_texel_arrays = false;
 layout(set = 0, binding = RS_BINDING_NODES_TEXELS) uniform utextureBuffer node_texels;
 layout(set = 0, binding = RS_BINDING_TRIANGLES_TEXELS) uniform utextureBuffer triangle_texels;
 
+// The records' members texel by texel, in the order shared/storage_windows.h asserts on the host.
 WideBvhNode node_from_texels(uint i)
 {
     const int t = int(i * RS_NODE_TEXELS);

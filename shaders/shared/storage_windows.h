@@ -43,7 +43,14 @@ RS_CONST(uint, RS_TRIANGLE_TEXELS, 3u);
 
 #ifdef __cplusplus
 static_assert(RS_STORAGE_WINDOWS == 4, "lib/storage_windows.glsl has one branch per window");
+// lib/storage_windows.glsl's node_from_texels and triangle_from_texels take the members texel by texel in
+// this order (the other offsets are shared/layout.h's asserts).
 static_assert(sizeof(WideBvhNode) == 16 * RS_NODE_TEXELS && sizeof(Triangle) == 16 * RS_TRIANGLE_TEXELS);
+static_assert(offsetof(WideBvhNode, lo_x) == 0 && offsetof(WideBvhNode, hi_x) == 16 && offsetof(WideBvhNode, lo_y) == 32 &&
+              offsetof(WideBvhNode, hi_y) == 48 && offsetof(WideBvhNode, lo_z) == 64 && offsetof(WideBvhNode, hi_z) == 80 &&
+              offsetof(WideBvhNode, child) == 96);
+static_assert(offsetof(Triangle, v0) == 0 && offsetof(Triangle, material) == 12 && offsetof(Triangle, v1) == 16 &&
+              offsetof(Triangle, source) == 28 && offsetof(Triangle, v2) == 32 && offsetof(Triangle, flags) == 44);
 } // namespace rs::gpu
 #endif
 #endif
