@@ -171,6 +171,15 @@ struct BatchFigures {
     bool gpu_rq_measured = false;
 };
 
+// A scene's builds at one thread count: raystack's (the binary build and its 4-wide collapse) alternated
+// with Embree's (rtcCommitScene, medium quality) pair by pair, so that a burst of load from elsewhere falls
+// on both builds of a pair; the ratios are the medians of the pairs' ratios, not ratios of medians.
+struct BuildFigures {
+    Measurement raystack, embree;         // Mtriangles/s
+    Measurement raystack_cpu, embree_cpu; // CPU seconds of each build (every thread of the process)
+    Measurement time_ratio, cpu_ratio;    // raystack's seconds over Embree's; empty without Embree
+};
+
 struct SceneSummary {
     std::string name;
     std::size_t triangles = 0;
@@ -192,6 +201,7 @@ public:
 
 private:
     void bench_scene(const BenchScene& scene);
+    BuildFigures time_builds_against(const BenchScene& scene, const BvhBuildOptions& options, EmbreeTracer* embree) const;
     // The gpu-rq tracer, where the device offers ray queries: none elsewhere, or when a buffer is over a
     // device limit (said and recorded).
     std::unique_ptr<GpuTracer> make_ray_query_tracer(const TracedScene& traced, const std::function<json(json)>& with);
@@ -289,6 +299,41 @@ int Suite::run()
     return 0;
 }
 
+BuildFigures Suite::time_builds_against(const BenchScene& scene, const BvhBuildOptions& options, EmbreeTracer* embree) const
+{
+    // The plan's repeats at least; more pairs while this thread count's builds of the scene have taken
+    // under kBuildSeconds (the 10k-100k builds take milliseconds, and three pairs are few for a median on
+    // a noisy machine), at most three times the plan's; an odd number, so that the median is one pair's.
+    constexpr double kBuildSeconds = 1.0;
+    const double mtris = double(scene.triangle_count()) * 1e-6;
+    std::vector<double> raystack, peer, raystack_cpu, peer_cpu, time_ratio, cpu_ratio;
+    double spent = 0.0;
+    for (int pair = 0; pair < 3 * plan_.build_repeats + 1 && (pair < plan_.build_repeats || spent < kBuildSeconds || pair % 2 == 1);
+         ++pair) {
+        const double cpu_start = process_cpu_seconds();
+        const double seconds = wall_seconds([&] {
+            const Bvh bvh = build_bvh(scene.positions, options);
+            const std::uint32_t root = 0;
+            (void)widen_bvh(bvh.nodes, std::span<const std::uint32_t>(&root, 1), options.wide_node_cost, options.threads);
+        });
+        const double cpu = process_cpu_seconds() - cpu_start;
+        spent += seconds;
+        raystack.push_back(mtris / std::max(seconds, 1e-12));
+        raystack_cpu.push_back(cpu);
+        if (!embree)
+            continue;
+        const double peer_seconds = embree->rebuild();
+        spent += peer_seconds;
+        peer.push_back(mtris / std::max(peer_seconds, 1e-12));
+        peer_cpu.push_back(embree->last_build_cpu_seconds());
+        time_ratio.push_back(seconds / std::max(peer_seconds, 1e-12));
+        if (peer_cpu.back() > 0.0)
+            cpu_ratio.push_back(cpu / peer_cpu.back());
+    }
+    return {summarise(raystack), summarise(peer), summarise(raystack_cpu), summarise(peer_cpu), summarise(time_ratio),
+            summarise(cpu_ratio)};
+}
+
 void Suite::bench_scene(const BenchScene& scene)
 {
     const std::size_t triangles = scene.triangle_count();
@@ -297,7 +342,7 @@ void Suite::bench_scene(const BenchScene& scene)
     out_ << "\n== " << name << ": " << triangles << " triangles (" << scene.origin << ")\n";
     SceneSummary summary{name, triangles};
 
-    // BVH build: a fresh build per repeat, 1 thread and all threads.
+    // BVH build: a fresh build per repeat, 1 thread and all threads (time_builds_against).
     // The costs the renderer would build this scene with (bvh_options_for), unless the command line sets them.
     BvhBuildOptions costs = bvh_options_for(triangles);
     if (options_.traversal_cost)
@@ -308,28 +353,22 @@ void Suite::bench_scene(const BenchScene& scene)
     one_thread.threads = 1;
     BvhBuildOptions all_threads = costs;
     all_threads.threads = int(threads_);
-    // One-thread builds also record their CPU time: on a loaded machine wall-clock time mostly measures the
-    // other processes, CPU time the build's own work (compared with Embree's below).
-    std::vector<double> cpu1;
-    auto build_rate = [&](const BvhBuildOptions& o, std::vector<double>* cpu) {
-        return measure_rate(plan_.build_repeats, mtris, [&] {
-            const double cpu_start = process_cpu_seconds();
-            // The GPU's tree is the 4-wide collapse of the binary one: both are the build.
-            const double seconds = wall_seconds([&] {
-                const Bvh bvh = build_bvh(scene.positions, o);
-                const std::uint32_t root = 0;
-                (void)widen_bvh(bvh.nodes, std::span<const std::uint32_t>(&root, 1), o.wide_node_cost, o.threads);
-            });
-            if (cpu)
-                cpu->push_back(process_cpu_seconds() - cpu_start);
-            return seconds;
-        });
-    };
     // --only trace: the ray batches alone, on one untimed build (the 4M-triangle scenes' builds, the full
     // sweep's above all, take minutes on a small machine).
     const bool time_builds = !options_.traces_only;
-    const Measurement build1 = time_builds ? build_rate(one_thread, &cpu1) : Measurement{};
-    const Measurement buildn = time_builds ? build_rate(all_threads, nullptr) : Measurement{};
+    BuildFigures build1, buildn;
+    std::unique_ptr<EmbreeTracer> embree;
+    if (time_builds) {
+        {
+            std::unique_ptr<EmbreeTracer> single = embree_available() ? std::make_unique<EmbreeTracer>(scene.positions, 1) : nullptr;
+            build1 = time_builds_against(scene, one_thread, single.get());
+        }
+        if (embree_available())
+            embree = std::make_unique<EmbreeTracer>(scene.positions, threads_);
+        buildn = time_builds_against(scene, all_threads, embree.get());
+    } else if (embree_available()) {
+        embree = std::make_unique<EmbreeTracer>(scene.positions, threads_);
+    }
     const TracedScene traced = prepare_scene(scene.positions, all_threads);
     const BvhStats stats = bvh_stats(traced.bvh, costs);
     // The quality yardstick: an exact SAH sweep at every node over the same triangles, its cost by the same
@@ -352,11 +391,11 @@ void Suite::bench_scene(const BenchScene& scene)
         return j;
     };
     if (time_builds) {
-        report_.add(with({{"kind", "build"}, {"tracer", "raystack"}, {"threads", 1}, {"unit", "Mtriangles/s"}}), build1);
-        report_.add(with({{"kind", "build"}, {"tracer", "raystack"}, {"threads", threads_}, {"unit", "Mtriangles/s"}}), buildn);
+        report_.add(with({{"kind", "build"}, {"tracer", "raystack"}, {"threads", 1}, {"unit", "Mtriangles/s"}}), build1.raystack);
+        report_.add(with({{"kind", "build"}, {"tracer", "raystack"}, {"threads", threads_}, {"unit", "Mtriangles/s"}}), buildn.raystack);
         report_.add(with({{"kind", "build"}, {"tracer", "raystack-full-sweep"}, {"threads", 1}, {"unit", "Mtriangles/s"}}),
                     build_sweep);
-        report_.add(with({{"kind", "build_cpu"}, {"tracer", "raystack"}, {"threads", 1}, {"unit", "s"}}), summarise(cpu1));
+        report_.add(with({{"kind", "build_cpu"}, {"tracer", "raystack"}, {"threads", 1}, {"unit", "s"}}), build1.raystack_cpu);
     }
     report_.add(with({{"kind", "bvh"},
                       {"tracer", "raystack"},
@@ -375,44 +414,30 @@ void Suite::bench_scene(const BenchScene& scene)
                       {"device_bytes_per_triangle_with_normals", bytes_per_triangle + double(sizeof(gpu::TriangleShading))}}));
 
     if (time_builds)
-        out_ << "  build  Mtri/s   raystack 1 thr " << format_measurement(build1) << ", " << threads_ << " thr "
-             << format_measurement(buildn);
+        out_ << "  build  Mtri/s   raystack 1 thr " << format_measurement(build1.raystack) << ", " << threads_ << " thr "
+             << format_measurement(buildn.raystack);
     else
         out_ << "  build  not timed (--only trace)";
-    std::unique_ptr<EmbreeTracer> embree;
-    if (embree_available() && !time_builds) {
-        embree = std::make_unique<EmbreeTracer>(scene.positions, threads_);
+    if (embree) {
         report_.add(with({{"kind", "memory"}, {"tracer", "embree"}, {"bytes", embree->scene_bytes()},
                           {"bytes_per_triangle", triangles ? double(embree->scene_bytes()) / double(triangles) : 0.0}}));
-    } else if (embree_available()) {
-        Measurement e1, en;
-        std::vector<double> embree_cpu1;
-        {
-            EmbreeTracer single(scene.positions, 1);
-            e1 = measure_rate(plan_.build_repeats, mtris, [&] {
-                const double seconds = single.rebuild();
-                embree_cpu1.push_back(single.last_build_cpu_seconds());
-                return seconds;
-            });
-        }
-        embree = std::make_unique<EmbreeTracer>(scene.positions, threads_);
-        en = measure_rate(plan_.build_repeats, mtris, [&] { return embree->rebuild(); });
-        report_.add(with({{"kind", "build"}, {"tracer", "embree"}, {"threads", 1}, {"unit", "Mtriangles/s"}}), e1);
-        report_.add(with({{"kind", "build"}, {"tracer", "embree"}, {"threads", threads_}, {"unit", "Mtriangles/s"}}), en);
-        // Time ratio: raystack's seconds over Embree's (below 1: raystack builds faster).
-        summary.build_ratio = buildn.median > 0 ? en.median / buildn.median : 0.0;
-        const double ratio1 = build1.median > 0 ? e1.median / build1.median : 0.0;
-        report_.add(with({{"kind", "ratio"}, {"what", "build time raystack/embree"}, {"threads", 1}, {"value", ratio1}}));
-        report_.add(with({{"kind", "ratio"}, {"what", "build time raystack/embree"}, {"threads", threads_}, {"value", summary.build_ratio}}));
-        const Measurement embree_cpu = summarise(embree_cpu1);
-        report_.add(with({{"kind", "build_cpu"}, {"tracer", "embree"}, {"threads", 1}, {"unit", "s"}}), embree_cpu);
-        summary.build_cpu_ratio = embree_cpu.median > 0.0 ? summarise(cpu1).median / embree_cpu.median : 0.0;
-        report_.add(with({{"kind", "ratio"}, {"what", "build cpu time raystack/embree"}, {"threads", 1}, {"value", summary.build_cpu_ratio}}));
-        out_ << "; embree (medium) 1 thr " << format_measurement(e1) << ", " << threads_ << " thr " << format_measurement(en)
-             << "\n         time ratio raystack/embree: 1 thr " << fixed(ratio1, 2) << "x, " << threads_ << " thr "
-             << fixed(summary.build_ratio, 2) << "x; CPU time 1 thr " << fixed(summary.build_cpu_ratio, 2) << "x";
-        report_.add(with({{"kind", "memory"}, {"tracer", "embree"}, {"bytes", embree->scene_bytes()},
-                          {"bytes_per_triangle", triangles ? double(embree->scene_bytes()) / double(triangles) : 0.0}}));
+    }
+    if (time_builds && embree) {
+        report_.add(with({{"kind", "build"}, {"tracer", "embree"}, {"threads", 1}, {"unit", "Mtriangles/s"}}), build1.embree);
+        report_.add(with({{"kind", "build"}, {"tracer", "embree"}, {"threads", threads_}, {"unit", "Mtriangles/s"}}), buildn.embree);
+        // Time ratios: raystack's seconds over Embree's (below 1: raystack builds faster), the median of the
+        // alternated pairs' ratios with their range.
+        summary.build_ratio = buildn.time_ratio.median;
+        summary.build_cpu_ratio = build1.cpu_ratio.median;
+        report_.add(with({{"kind", "ratio"}, {"what", "build time raystack/embree"}, {"threads", 1}, {"value", build1.time_ratio.median}}), build1.time_ratio);
+        report_.add(with({{"kind", "ratio"}, {"what", "build time raystack/embree"}, {"threads", threads_}, {"value", buildn.time_ratio.median}}), buildn.time_ratio);
+        report_.add(with({{"kind", "build_cpu"}, {"tracer", "embree"}, {"threads", 1}, {"unit", "s"}}), build1.embree_cpu);
+        report_.add(with({{"kind", "ratio"}, {"what", "build cpu time raystack/embree"}, {"threads", 1}, {"value", build1.cpu_ratio.median}}), build1.cpu_ratio);
+        out_ << "; embree (medium) 1 thr " << format_measurement(build1.embree) << ", " << threads_ << " thr "
+             << format_measurement(buildn.embree) << "\n         time ratio raystack/embree, median of "
+             << buildn.time_ratio.repeats << " alternated pairs: 1 thr " << format_measurement(build1.time_ratio) << "x, "
+             << threads_ << " thr " << format_measurement(buildn.time_ratio) << "x; CPU time 1 thr "
+             << format_measurement(build1.cpu_ratio) << "x";
     }
     out_ << "\n  bvh    " << stats.node_count << " nodes, " << stats.leaf_count << " leaves (mean " << fixed(stats.mean_leaf_size, 2)
          << "), depth " << stats.depth << ", SAH cost " << fixed(stats.sah_cost, 2);

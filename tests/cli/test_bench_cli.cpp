@@ -3,6 +3,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -137,9 +138,39 @@ TEST(BenchCli, SmokeSuiteWritesOneRecordPerMeasurement)
         EXPECT_NE(r.out.find(text), std::string::npos) << text << " missing from\n" << r.out;
     const nlohmann::json doc = nlohmann::json::parse(read_file(dir / "bench.json"));
     EXPECT_FALSE(doc["context"]["device"].get<std::string>().empty());
-    int builds = 0, traces = 0, agreements = 0;
+    int builds = 0, traces = 0, agreements = 0, build_ratios = 0;
+    std::map<std::string, double> build_rate; // "tracer scene threads" -> median Mtriangles/s
+    std::map<std::string, int> build_repeats;
+    auto build_key = [](const std::string& tracer, const nlohmann::json& rec) {
+        std::string key = tracer;
+        key += ' ';
+        key += rec["scene"].get<std::string>();
+        key += ' ';
+        key += std::to_string(rec["threads"].get<int>());
+        return key;
+    };
+    for (const nlohmann::json& rec : doc["records"])
+        if (rec["kind"] == "build") {
+            build_rate[build_key(rec["tracer"], rec)] = rec["median"].get<double>();
+            build_repeats[build_key(rec["tracer"], rec)] = rec["repeats"].get<int>();
+        }
     for (const nlohmann::json& rec : doc["records"]) {
         const std::string kind = rec["kind"];
+        if (kind == "ratio" && rec["what"] == "build time raystack/embree") {
+            // Raystack's builds alternate with Embree's: as many pairs as builds, an odd number, and the median
+            // of the pairs' time ratios brackets the ratio of the two median times (some pair is at most, and
+            // some at least, both medians' ratio).
+            ++build_ratios;
+            const std::string raystack = build_key("raystack", rec), embree = build_key("embree", rec);
+            const int pairs = rec["repeats"].get<int>();
+            EXPECT_EQ(pairs % 2, 1) << rec.dump();
+            EXPECT_EQ(pairs, build_repeats[raystack]) << rec.dump();
+            EXPECT_EQ(pairs, build_repeats[embree]) << rec.dump();
+            const double of_medians = build_rate[embree] / build_rate[raystack];
+            EXPECT_LE(rec["min"].get<double>(), of_medians * (1.0 + 1e-9)) << rec.dump();
+            EXPECT_GE(rec["max"].get<double>(), of_medians * (1.0 - 1e-9)) << rec.dump();
+            EXPECT_DOUBLE_EQ(rec["value"].get<double>(), rec["median"].get<double>()) << rec.dump();
+        }
         if (kind == "build" || (kind == "trace" && rec["status"] == "ok")) {
             EXPECT_LE(rec["min"].get<double>(), rec["median"].get<double>()) << rec.dump();
             EXPECT_LE(rec["median"].get<double>(), rec["max"].get<double>()) << rec.dump();
@@ -157,6 +188,9 @@ TEST(BenchCli, SmokeSuiteWritesOneRecordPerMeasurement)
     }
     // Three scenes; per scene 2 raystack builds (+2 Embree), 4 ray sets x (gpu, cpu [, 4 Embree]).
     EXPECT_GE(builds, 6);
+    if (build_repeats.count("embree sphere-2k 1")) {
+        EXPECT_GE(build_ratios, 2 * 3) << "one build time ratio per scene and thread count";
+    }
     EXPECT_GE(traces, 3 * 4 * 2);
     EXPECT_GE(agreements, 3 * 4);
 }
