@@ -1,11 +1,13 @@
 #include "bench/bench_suite.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -56,9 +58,19 @@ Plan plan_for(SuiteSize size)
     return plan_for(SuiteSize::full);
 }
 
+// Issue 7's growth: how a generator's incoherent Mrays/s falls from the smallest generated size to the
+// largest. The smallest scene of each generator keeps its tracers (Suite::growth_base_), and the largest
+// one's incoherent batch alternates with the kept one, pair by pair (Suite::measure_growth).
+struct GrowthRole {
+    std::string generator; // empty: not a generated scene
+    bool smallest = false;
+    bool largest = false; // of several sizes
+};
+
 struct SceneSource {
     std::string name;
     std::function<BenchScene()> make;
+    GrowthRole growth;
 };
 
 // Where the project's files are: the working directory when it is a checkout, else the checkout this
@@ -75,11 +87,14 @@ std::vector<SceneSource> scene_sources(const Plan& plan, SuiteSize size, std::os
 {
     std::vector<SceneSource> sources;
     const Generator generators[] = {Generator::displaced_sphere, Generator::random_triangles, Generator::box_city};
+    const auto [smallest, largest] = std::minmax_element(plan.generated_sizes.begin(), plan.generated_sizes.end());
     for (std::size_t n : plan.generated_sizes)
         for (Generator g : generators) {
             if (size == SuiteSize::smoke && g == Generator::random_triangles)
                 continue;
-            sources.push_back({std::string(generator_name(g)) + "-" + short_count(n), [g, n] { return generate_scene(g, n, kSeed); }});
+            const GrowthRole growth{generator_name(g), n == *smallest, n == *largest && *largest != *smallest};
+            sources.push_back({std::string(generator_name(g)) + "-" + short_count(n), [g, n] { return generate_scene(g, n, kSeed); },
+                               growth});
         }
     if (!plan.scene_files)
         return sources;
@@ -196,11 +211,19 @@ public:
     {
         if (!options.sizes.empty())
             plan_.generated_sizes = options.sizes;
+        // Ascending, so that each generator's smallest scene, which growth is measured from, comes first.
+        std::sort(plan_.generated_sizes.begin(), plan_.generated_sizes.end());
+        plan_.generated_sizes.erase(std::unique(plan_.generated_sizes.begin(), plan_.generated_sizes.end()),
+                                    plan_.generated_sizes.end());
     }
     int run();
 
 private:
-    void bench_scene(const BenchScene& scene);
+    void bench_scene(const BenchScene& scene, const GrowthRole& growth);
+    // Alternates the incoherent batch of `gpu` (and `embree`'s, when both have one) with the kept batch of
+    // the generator's smallest scene; records and prints the fall.
+    void measure_growth(const BenchScene& scene, const GrowthRole& growth, GpuTracer& gpu, EmbreeTracer* embree,
+                        const std::vector<gpu::TraceRay>& incoherent);
     BuildFigures time_builds_against(const BenchScene& scene, const BvhBuildOptions& options, EmbreeTracer* embree) const;
     // The gpu-rq tracer, where the device offers ray queries: none elsewhere, or when a buffer is over a
     // device limit (said and recorded).
@@ -221,6 +244,14 @@ private:
     std::unique_ptr<VulkanContext> context_;
     Report report_;
     std::vector<SceneSummary> summaries_;
+    struct GrowthBase {
+        std::string scene;
+        std::unique_ptr<GpuTracer> gpu;
+        std::unique_ptr<EmbreeTracer> embree;
+        std::vector<gpu::TraceRay> incoherent;
+    };
+    std::map<std::string, GrowthBase> growth_base_; // by generator: its smallest scene's tracers and batch
+    std::vector<std::string> growth_lines_;         // for the summary
     std::vector<std::string> failures_;
 };
 
@@ -267,7 +298,7 @@ int Suite::run()
             continue;
         log_ << "raystack bench: " << source.name << "\n";
         try {
-            bench_scene(source.make());
+            bench_scene(source.make(), source.growth);
         } catch (const SceneError& e) {
             log_ << "raystack bench: " << source.name << " left out: " << e.what() << "\n";
             report_.add({{"scene", source.name}, {"kind", "scene"}, {"status", "skipped-load-error"}, {"note", e.what()}});
@@ -334,7 +365,7 @@ BuildFigures Suite::time_builds_against(const BenchScene& scene, const BvhBuildO
             summarise(cpu_ratio)};
 }
 
-void Suite::bench_scene(const BenchScene& scene)
+void Suite::bench_scene(const BenchScene& scene, const GrowthRole& growth)
 {
     const std::size_t triangles = scene.triangle_count();
     const double mtris = double(triangles) * 1e-6;
@@ -645,6 +676,58 @@ void Suite::bench_scene(const BenchScene& scene)
     for (const std::string& line : agreement_lines)
         out_ << "  check  " << line << "\n";
     summaries_.push_back(summary);
+    if (growth.largest && gpu)
+        measure_growth(scene, growth, *gpu, embree.get(), batches[1].rays);
+    if (growth.smallest && gpu)
+        growth_base_[growth.generator] = GrowthBase{scene.name, std::move(gpu), std::move(embree), std::move(batches[1].rays)};
+}
+
+void Suite::measure_growth(const BenchScene& scene, const GrowthRole& growth, GpuTracer& gpu, EmbreeTracer* embree,
+                           const std::vector<gpu::TraceRay>& incoherent)
+{
+    const auto base = growth_base_.find(growth.generator);
+    if (base == growth_base_.end())
+        return;
+    GrowthBase& small = base->second;
+    // The fall is the median over pairs of (small scene's Mrays/s) / (large scene's), each pair measured
+    // back to back, so that the machine's speed changing between the two scenes' turns in the suite (which
+    // are minutes apart) does not enter it; an odd number of pairs, so that the median is one pair's.
+    const int pairs = 2 * plan_.trace_repeats + 1;
+    auto alternate = [&](const std::function<double()>& trace_small, const std::function<double()>& trace_large) {
+        const double small_mrays = double(small.incoherent.size()) * 1e-6, large_mrays = double(incoherent.size()) * 1e-6;
+        trace_small(); // warm-up
+        trace_large();
+        std::vector<double> small_rates, large_rates, falls;
+        for (int p = 0; p < pairs; ++p) {
+            const double s = small_mrays / std::max(trace_small(), 1e-12);
+            const double l = large_mrays / std::max(trace_large(), 1e-12);
+            small_rates.push_back(s);
+            large_rates.push_back(l);
+            falls.push_back(s / l);
+        }
+        return std::array<Measurement, 3>{summarise(small_rates), summarise(large_rates), summarise(falls)};
+    };
+    small.gpu->set_rays(small.incoherent);
+    gpu.set_rays(incoherent);
+    const auto figures = alternate([&] { return small.gpu->trace(false); }, [&] { return gpu.trace(false); });
+    std::string line = small.scene + " -> " + scene.name + ": raystack-gpu " + fixed(figures[0].median, 2) + " -> " +
+                       fixed(figures[1].median, 2) + " Mrays/s, falls by " + format_measurement(figures[2]);
+    auto record = [&](const char* tracer, unsigned threads, const std::array<Measurement, 3>& f) {
+        json j{{"scene", scene.name}, {"triangles", scene.triangle_count()}, {"kind", "growth"}, {"rays", "incoherent"},
+               {"from_scene", small.scene}, {"tracer", tracer}, {"threads", threads}, {"unit", "x"},
+               {"from_median", f[0].median}, {"to_median", f[1].median}};
+        report_.add(j, f[2]);
+    };
+    record("raystack-gpu", 0, figures);
+    if (embree && small.embree) {
+        std::vector<gpu::TraceHit> hits;
+        const auto peer = alternate([&] { return small.embree->trace(small.incoherent, false, EmbreeApi::single, threads_, hits); },
+                                    [&] { return embree->trace(incoherent, false, EmbreeApi::single, threads_, hits); });
+        record("embree1", threads_, peer);
+        line += "; embree1 " + std::to_string(threads_) + " thr falls by " + format_measurement(peer[2]);
+    }
+    out_ << "  growth " << line << ", median of " << pairs << " alternated pairs\n";
+    growth_lines_.push_back(line);
 }
 
 std::unique_ptr<GpuTracer> Suite::make_ray_query_tracer(const TracedScene& traced, const std::function<json(json)>& with)
@@ -719,6 +802,11 @@ void Suite::summary()
         }
         out_ << "\n";
     }
+    if (!growth_lines_.empty())
+        out_ << "  growth: how many times incoherent Mrays/s fall from the smallest scene to the largest (issue 7: at most "
+                "2.5 from 10k to 4M), median [range] of alternated pairs:\n";
+    for (const std::string& line : growth_lines_)
+        out_ << "    " << line << "\n";
 }
 
 } // namespace

@@ -195,6 +195,33 @@ TEST(BenchCli, SmokeSuiteWritesOneRecordPerMeasurement)
     EXPECT_GE(agreements, 3 * 4);
 }
 
+// Growth from the smallest generated size to the largest: the two scenes' incoherent batches alternate, and
+// the recorded fall is the median of the pairs' rate ratios, which brackets the ratio of the two median
+// rates (some pair is at most, and some at least, both medians' ratio, for an odd number of pairs).
+TEST(BenchCli, GrowthAlternatesTheSmallestAndLargestScenes)
+{
+    const fs::path dir = test::scratch_dir();
+    auto r = run_raystack({"bench", "--smoke", "--only", "trace", "--scene", "sphere", "--sizes", "8k,2k", "--json",
+                           (dir / "growth.json").string()});
+    ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+    EXPECT_NE(r.out.find("sphere-2k -> sphere-8k: raystack-gpu"), std::string::npos) << r.out;
+    const nlohmann::json doc = nlohmann::json::parse(read_file(dir / "growth.json"));
+    int growth = 0;
+    for (const nlohmann::json& rec : doc["records"]) {
+        if (rec["kind"] != "growth")
+            continue;
+        ++growth;
+        EXPECT_EQ(rec["from_scene"], "sphere-2k") << rec.dump();
+        EXPECT_EQ(rec["scene"], "sphere-8k") << rec.dump();
+        EXPECT_EQ(rec["repeats"].get<int>() % 2, 1) << rec.dump();
+        const double of_medians = rec["from_median"].get<double>() / rec["to_median"].get<double>();
+        EXPECT_GT(of_medians, 0.0) << rec.dump();
+        EXPECT_LE(rec["min"].get<double>(), of_medians * (1.0 + 1e-9)) << rec.dump();
+        EXPECT_GE(rec["max"].get<double>(), of_medians * (1.0 - 1e-9)) << rec.dump();
+    }
+    EXPECT_GE(growth, 1) << r.out;
+}
+
 // The smoke suite's bvh record for the sphere with `option value` (null after a failure).
 nlohmann::json sphere_bvh_record(const fs::path& dir, const std::string& option, const std::string& value)
 {
