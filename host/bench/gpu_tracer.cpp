@@ -75,7 +75,8 @@ Buffer windowed(const VulkanContext& context, std::span<const T> values, VkBuffe
 
 } // namespace
 
-GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, TraceBackend backend, StorageWindowCaps window_caps)
+GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, TraceBackend backend, StorageWindowCaps window_caps,
+                     std::optional<bool> while_while)
     : context_(context),
       backend_(checked(context, scene, backend)),
       frame_(context, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
@@ -105,7 +106,7 @@ GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, Tra
     }
     pipeline_ = std::make_unique<ComputePipeline>(context, ray_query ? "trace_rays_rq" : "trace_rays", bindings,
                                                   std::uint32_t(sizeof(gpu::DispatchParams)),
-                                                  specialization_with(traversal_specialization(scene.triangles, 0), windows_), 0u,
+                                                  specialization_with(traversal_specialization(scene.triangles, 0, while_while), windows_), 0u,
                                                   storage_window_descriptor_counts(std::uint32_t(bindings.size())));
     for (std::uint32_t b = 0; b < gpu::RS_BINDING_COUNT; ++b)
         if (bindings[b] == VK_DESCRIPTOR_TYPE_STORAGE_BUFFER)

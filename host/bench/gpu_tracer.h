@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -33,8 +34,10 @@ public:
     // scene with non-triangle primitives or filtered hits, which only the BVH backend traces). Nodes and
     // triangles are bound as storage windows (render/storage_windows.h), so they may exceed
     // maxStorageBufferRange up to RS_STORAGE_WINDOWS windows; window_caps cap the windows (tests).
+    // while_while picks the traversal's loop shape (packed/packed_scene.h, traversal_specialization) instead
+    // of the scene's size.
     GpuTracer(const VulkanContext& context, const TracedScene& scene, TraceBackend backend = TraceBackend::bvh,
-              StorageWindowCaps window_caps = {});
+              StorageWindowCaps window_caps = {}, std::optional<bool> while_while = std::nullopt);
 
     // Replaces the ray batch (one upload; every trace() after it reuses it).
     void set_rays(std::span<const gpu::TraceRay> rays);

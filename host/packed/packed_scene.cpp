@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "bvh/bvh.h"
 #include "packed/hit_filter.h"
 #include "packed/primitives.h"
 #include "scene/material.h"
@@ -192,7 +193,8 @@ PackedScene pack_scene(const Scene& scene, std::optional<BvhBuildOptions> given_
     return packed;
 }
 
-std::vector<std::uint32_t> traversal_specialization(std::span<const gpu::Triangle> primitives, std::size_t instances)
+std::vector<std::uint32_t> traversal_specialization(std::span<const gpu::Triangle> primitives, std::size_t instances,
+                                                    std::optional<bool> while_while)
 {
     std::vector<std::uint32_t> values(gpu::RS_SPEC_COUNT, 0u);
     values[gpu::RS_SPEC_TWO_LEVEL] = instances > 0 ? 1u : 0u;
@@ -206,6 +208,8 @@ std::vector<std::uint32_t> traversal_specialization(std::span<const gpu::Triangl
                     [](const gpu::Triangle& t) { return (t.flags & gpu::RS_PRIMITIVE_KIND_MASK) != gpu::RS_PRIMITIVE_TRIANGLE; })
             ? 1u
             : 0u;
+    // The scenes whose trees bvh_options_for builds with small leaves (docs/benchmarks.md, "while-while").
+    values[gpu::RS_SPEC_WHILE_WHILE] = while_while.value_or(primitives.size() <= small_scene_primitives) ? 1u : 0u;
     return values;
 }
 

@@ -67,8 +67,11 @@ inline constexpr std::uint32_t path_roulette_start = 5;
 
 // The values of the traversal's specialization constants (shared/layout.h, RS_SPEC_*) for a kernel that
 // traverses these leaf-ordered primitives under `instances` instances (0: a single-level BVH): features the
-// scene does not use are switched off.
-std::vector<std::uint32_t> traversal_specialization(std::span<const gpu::Triangle> primitives, std::size_t instances);
+// scene does not use are switched off, and scenes of at most small_scene_primitives (bvh/bvh.h) get the
+// while-while loop unless `while_while` says which loop to use (tests run both); specialization_with
+// (render/storage_windows.h) keeps it only over texel arrays.
+std::vector<std::uint32_t> traversal_specialization(std::span<const gpu::Triangle> primitives, std::size_t instances,
+                                                    std::optional<bool> while_while = std::nullopt);
 
 // The same for an integrator over the whole packed scene: the traversal's values, then the optional stages
 // (textures, clear coats, volumes, an environment map, emitters, punctual lights) switched off where the

@@ -90,6 +90,10 @@ std::vector<std::uint32_t> specialization_with(std::vector<std::uint32_t> traver
     traversal[gpu::RS_SPEC_NODE_WINDOW_SHIFT] = windows.node_shift;
     traversal[gpu::RS_SPEC_PRIMITIVE_WINDOW_SHIFT] = windows.primitive_shift;
     traversal[gpu::RS_SPEC_TEXEL_ARRAYS] = windows.texel_arrays ? 1u : 0u;
+    // The while-while loop only over texel arrays, where it was measured (CPU devices, docs/benchmarks.md):
+    // through storage buffers Mesa 22.3's lavapipe traced wrong hits with it (Mesa 25's did not).
+    if (!windows.texel_arrays)
+        traversal[gpu::RS_SPEC_WHILE_WHILE] = 0u;
     return traversal;
 }
 

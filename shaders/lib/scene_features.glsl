@@ -12,6 +12,7 @@
 layout(constant_id = RS_SPEC_TWO_LEVEL) const bool rs_two_level = true;
 layout(constant_id = RS_SPEC_HIT_FILTER) const bool rs_hit_filter = true;
 layout(constant_id = RS_SPEC_ANALYTIC) const bool rs_analytic = true;
+layout(constant_id = RS_SPEC_WHILE_WHILE) const bool rs_while_while = false; // a loop shape: either is right
 // The integrators' stages.
 layout(constant_id = RS_SPEC_TEXTURES) const bool rs_textures = true;
 layout(constant_id = RS_SPEC_CLEARCOAT) const bool rs_clearcoat = true;

@@ -32,6 +32,11 @@ vec3 safe_inverse(vec3 d)
 }
 
 // One routine for both queries: any_hit stops at the first triangle in (t_min, t_max).
+// Each turn of the loop is a leaf or an inner node. Lavapipe on Mesa 22.3 runs both sides of that branch for
+// the lanes of a subgroup, so a turn costs a node and a leaf whichever a lane needed; with rs_while_while
+// (RS_SPEC_WHILE_WHILE, small scenes) a turn descends through inner nodes in a loop of its own until a leaf
+// or a miss (Aila and Laine's while-while, "Understanding the Efficiency of Ray Traversal on GPUs", HPG
+// 2009), so that a turn's node work is the lanes' whole descent (docs/benchmarks.md).
 // With instances (frame.options.w > 0), nodes[0] is the root of the top level, whose leaves hold one instance
 // each. At such a leaf the ray is taken into the instance's object space, not renormalised, so that t means
 // the same in both spaces, and the instance's BLAS is walked on the same stack; popping the stack back to
@@ -93,26 +98,32 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
                 }
             }
         } else {
-            WideBvhNode n = load_node(item); // every node read goes through lib/storage_windows.glsl
-            vec4 t = intersect_child_boxes(origin, inv_dir, n, t_min, hit.t);
-            uvec4 child = n.child;
-            order_children(t, child);
-            if (t.x < RS_WIDE_MISS) {
-                if (t.w < RS_WIDE_MISS) {
-                    stack[stack_size] = child.w;
-                    stack_t[stack_size++] = t.w;
+            // One node, or with rs_while_while every inner node down to a leaf or a miss (a loop of its own).
+            bool entered;
+            do {
+                WideBvhNode n = load_node(item); // every node read goes through lib/storage_windows.glsl
+                vec4 t = intersect_child_boxes(origin, inv_dir, n, t_min, hit.t);
+                uvec4 child = n.child;
+                order_children(t, child);
+                entered = t.x < RS_WIDE_MISS;
+                if (entered) {
+                    if (t.w < RS_WIDE_MISS) {
+                        stack[stack_size] = child.w;
+                        stack_t[stack_size++] = t.w;
+                    }
+                    if (t.z < RS_WIDE_MISS) {
+                        stack[stack_size] = child.z;
+                        stack_t[stack_size++] = t.z;
+                    }
+                    if (t.y < RS_WIDE_MISS) {
+                        stack[stack_size] = child.y;
+                        stack_t[stack_size++] = t.y;
+                    }
+                    item = child.x;
                 }
-                if (t.z < RS_WIDE_MISS) {
-                    stack[stack_size] = child.z;
-                    stack_t[stack_size++] = t.z;
-                }
-                if (t.y < RS_WIDE_MISS) {
-                    stack[stack_size] = child.y;
-                    stack_t[stack_size++] = t.y;
-                }
-                item = child.x;
+            } while (rs_while_while && entered && (item & RS_WIDE_LEAF) == 0u);
+            if (entered)
                 continue;
-            }
         }
         // Pop the nearest pending child that can still hold a closer hit.
         bool popped = false;

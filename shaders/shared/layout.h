@@ -70,7 +70,11 @@ RS_CONST(uint, RS_SPEC_ENVIRONMENT_MAP, 6u); // the environment is an image, not
 RS_CONST(uint, RS_SPEC_EMITTERS, 7u);   // the emitter table is not empty
 RS_CONST(uint, RS_SPEC_PUNCTUAL, 8u);   // some light is a point, spot or directional light
 RS_CONST(uint, RS_SPEC_NON_LAMBERT, 9u); // some material has metal, transmission or a specular layer (path.comp)
-RS_CONST(uint, RS_SPEC_COUNT, 10u);
+// The traversal's loop shape (lib/traverse.glsl): inner nodes in a loop of their own, for scenes of at most
+// small_scene_primitives (host/bvh/bvh.h), whose small leaves make lanes alternate between nodes and leaves,
+// where the nodes are read as texel arrays (render/storage_windows.cpp, specialization_with).
+RS_CONST(uint, RS_SPEC_WHILE_WHILE, 10u);
+RS_CONST(uint, RS_SPEC_COUNT, 11u);
 
 // A flattened BVH node, 32 bytes, depth-first order: an inner node's first child is the next node.
 //   count == 0: inner node, `first` is the index of the second child.

@@ -147,6 +147,45 @@ TEST_P(BenchTraceGpu, DiffuseAndShadowRaysMatchTheCpuTraversal)
     expect_agreement(scene, shadow_rays(primary, hits, scene.positions, scene.light), true);
 }
 
+// The traversal's two loop shapes (lib/traverse.glsl: a node or a leaf per turn, or inner nodes in a loop
+// of their own, RS_SPEC_WHILE_WHILE, which specialization_with allows over texel arrays only) on the same
+// scene and rays: each agrees with the CPU traversal, and the two give the same primitive and the same
+// distance, bit for bit, for every ray (they visit the same nodes, in another order of turns only).
+TEST(BenchTraceLoops, BothLoopShapesMatchTheCpuTraversalAndEachOther)
+{
+    VulkanContext context{ContextOptions{true, std::nullopt}};
+    const BenchScene scene = generate_scene(Generator::random_triangles, 3000, 7);
+    const TracedScene traced = prepare_scene(scene.positions, {});
+    const std::vector<gpu::TraceRay> primary = primary_rays(scene.camera, 48, 32);
+    const std::vector<gpu::TraceHit> primary_hits = trace_on_cpu(traced, primary, false);
+    const std::vector<gpu::TraceRay> incoherent = incoherent_rays(scene.bounds(), 2000, 7);
+    const std::vector<gpu::TraceRay> shadow = shadow_rays(primary, primary_hits, scene.positions, scene.light);
+    for (const auto& [rays, any_hit] : {std::pair{&incoherent, false}, std::pair{&shadow, true}}) {
+        std::vector<gpu::TraceHit> by_shape[2];
+        for (bool while_while : {false, true}) {
+            GpuTracer tracer(context, traced, TraceBackend::bvh, {}, while_while);
+            if (!tracer.storage_windows().texel_arrays)
+                GTEST_SKIP() << "the while-while loop runs only over texel arrays, which this device does not read ("
+                             << context.info().name << ")";
+            tracer.set_rays(*rays);
+            tracer.trace(any_hit);
+            by_shape[while_while] = tracer.hits();
+            const Agreement a = test::agreement_with_cpu(traced, scene.positions, *rays, by_shape[while_while], any_hit);
+            EXPECT_EQ(a.other + a.ends + a.ties, 0u) << (while_while ? "while-while: " : "if-if: ") << a.summary();
+            EXPECT_LE(a.edges, rays->size() / 1000) << a.summary();
+        }
+        ASSERT_EQ(by_shape[0].size(), by_shape[1].size());
+        std::size_t hits = 0;
+        for (std::size_t i = 0; i < by_shape[0].size(); ++i) {
+            EXPECT_EQ(by_shape[0][i].primitive, by_shape[1][i].primitive) << "ray " << i;
+            EXPECT_EQ(by_shape[0][i].t, by_shape[1][i].t) << "ray " << i;
+            hits += by_shape[0][i].primitive != gpu::RS_TRACE_MISS;
+        }
+        EXPECT_GT(hits, rays->size() / 10) << (any_hit ? "shadow" : "incoherent") << " rays: too few hits to compare";
+    }
+    EXPECT_EQ(context.validation_messages(), 0u) << "Vulkan validation messages";
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, BenchTraceGpu, ::testing::Values(TraceBackend::bvh, TraceBackend::ray_query),
                          [](const ::testing::TestParamInfo<TraceBackend>& info) {
                              return info.param == TraceBackend::bvh ? std::string("OwnBvh") : std::string("RayQuery");
