@@ -332,15 +332,14 @@ int Suite::run()
 
 BuildFigures Suite::time_builds_against(const BenchScene& scene, const BvhBuildOptions& options, EmbreeTracer* embree) const
 {
-    // The plan's repeats at least; more pairs while this thread count's builds of the scene have taken
-    // under kBuildSeconds (the 10k-100k builds take milliseconds, and three pairs are few for a median on
-    // a noisy machine), at most three times the plan's; an odd number, so that the median is one pair's.
+    // More pairs than the plan's repeats while this thread count's builds of the scene have taken under
+    // kBuildSeconds (another_pair): the 10k-100k builds take milliseconds, and three pairs are few for a
+    // median on a noisy machine.
     constexpr double kBuildSeconds = 1.0;
     const double mtris = double(scene.triangle_count()) * 1e-6;
     std::vector<double> raystack, peer, raystack_cpu, peer_cpu, time_ratio, cpu_ratio;
     double spent = 0.0;
-    for (int pair = 0; pair < 3 * plan_.build_repeats + 1 && (pair < plan_.build_repeats || spent < kBuildSeconds || pair % 2 == 1);
-         ++pair) {
+    for (int pair = 0; another_pair(pair, plan_.build_repeats, spent, kBuildSeconds); ++pair) {
         const double cpu_start = process_cpu_seconds();
         const double seconds = wall_seconds([&] {
             const Bvh bvh = build_bvh(scene.positions, options);

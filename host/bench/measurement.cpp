@@ -31,6 +31,12 @@ Measurement measure_rate(int repeats, double work, const std::function<double()>
     return summarise(rates);
 }
 
+bool another_pair(int done, int repeats, double spent_seconds, double budget_seconds)
+{
+    const int most = (3 * repeats) | 1;
+    return done < most && (done < repeats || spent_seconds < budget_seconds || done % 2 == 0);
+}
+
 double wall_seconds(const std::function<void()>& body)
 {
     const auto start = std::chrono::steady_clock::now();

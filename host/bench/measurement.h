@@ -22,6 +22,11 @@ Measurement summarise(std::vector<double> values);
 // A rate (work / seconds) from each of `repeats` runs of `run`, which returns the seconds it took.
 Measurement measure_rate(int repeats, double work, const std::function<double()>& run);
 
+// Whether a paired measurement (two things timed alternately, one of each per pair) runs another pair after
+// `done`: at least `repeats` pairs; then more while they have taken under `budget_seconds`, up to three times
+// `repeats`; and always an odd number in the end, so that a median is one pair's.
+bool another_pair(int done, int repeats, double spent_seconds, double budget_seconds);
+
 // Seconds of wall-clock time that `body` takes.
 double wall_seconds(const std::function<void()>& body);
 

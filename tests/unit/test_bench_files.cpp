@@ -180,6 +180,22 @@ TEST(BenchMeasurement, MedianAndRange)
     EXPECT_EQ(summarise({}).repeats, 0);
 }
 
+TEST(BenchMeasurement, PairedMeasurementsEndAfterAnOddNumberOfPairs)
+{
+    auto pairs_run = [](int repeats, double seconds_per_pair, double budget) {
+        int done = 0;
+        while (another_pair(done, repeats, done * seconds_per_pair, budget))
+            ++done;
+        return done;
+    };
+    EXPECT_EQ(pairs_run(3, 0.001, 1.0), 9);  // fast: up to three times the repeats
+    EXPECT_EQ(pairs_run(2, 0.001, 1.0), 7);  // ... rounded up to an odd number
+    EXPECT_EQ(pairs_run(3, 10.0, 1.0), 3);   // slow: the repeats alone
+    EXPECT_EQ(pairs_run(2, 10.0, 1.0), 3);   // ... and one more to make them odd
+    EXPECT_EQ(pairs_run(3, 0.3, 1.0), 5);    // four pairs reach the budget; the fifth makes them odd
+    EXPECT_EQ(pairs_run(1, 0.001, 0.0), 1);
+}
+
 TEST(BenchAgreement, ClassifiesTiesEdgesAndRealDisagreements)
 {
     // Triangle 0: the unit right triangle at z = 0; triangle 1: the same one (coincident); triangle 2: at z = -1.
