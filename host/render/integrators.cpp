@@ -36,7 +36,9 @@ std::uint32_t samples_per_dispatch(const std::string& integrator, const PackedSc
     const std::uint64_t segments = integrator_info(integrator).max_segments;
     if (segments == 0)
         return unlimited;
-    std::uint64_t per_ray = scene.bvh.nodes.size() + scene.triangles.size() + 1;
+    // A ray's loop turns, at worst: every node and every triangle, and with the while-while loop
+    // (lib/traverse.glsl) a turn of the outer loop for every node besides its turn of the inner one.
+    std::uint64_t per_ray = 2 * scene.bvh.nodes.size() + scene.triangles.size() + 1;
     std::uint64_t rays = 3 + scene.lights.size();
     std::uint64_t per_sample = segments * (rays * per_ray + 64 + scene.lights.size());
     return std::uint32_t(std::clamp<std::uint64_t>(loop_limit / per_sample, 4, 64));

@@ -23,9 +23,10 @@ struct IntegratorInfo {
 
 // The most samples per pixel one dispatch of `integrator` should take on `scene`: all that a submission
 // holds, or for an integrator with max_segments as many as keep a sample's worst case (max_segments
-// segments, each a closest-hit and up to 2 + lights shadow rays that visit every node and triangle) under
-// 65535 loop iterations, but at least 4: rays in large scenes visit a small fraction of the tree. An
-// invocation cut short anyway is counted (RenderCounts::truncated_invocations).
+// segments, each a closest-hit and up to 2 + lights shadow rays that visit every node, twice with the
+// while-while loop, and every triangle) under 65535 loop iterations, but at least 4: rays in large scenes
+// visit a small fraction of the tree. An invocation cut short anyway is counted
+// (RenderCounts::truncated_invocations).
 std::uint32_t samples_per_dispatch(const std::string& integrator, const PackedScene& scene);
 
 const std::vector<IntegratorInfo>& integrators();
