@@ -50,6 +50,20 @@ void Report::write_json(const std::filesystem::path& path) const
     }
 }
 
+std::string fixed(double v, int precision)
+{
+    char text[48];
+    std::snprintf(text, sizeof(text), "%.*f", precision, v);
+    return text;
+}
+
+std::string pad(std::string s, std::size_t width)
+{
+    if (s.size() < width)
+        s.append(width - s.size(), ' ');
+    return s;
+}
+
 std::string format_measurement(const Measurement& m, int precision)
 {
     if (m.repeats == 0)

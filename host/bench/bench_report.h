@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -33,5 +34,9 @@ private:
 
 // "12.3 [11.9..12.8]", with " !" appended when the spread is too wide to trust.
 std::string format_measurement(const Measurement& m, int precision = 2);
+// v with `precision` digits after the point ("%.*f").
+std::string fixed(double v, int precision);
+// s, padded with spaces to at least `width` characters (the tables' columns).
+std::string pad(std::string s, std::size_t width);
 
 } // namespace rs::bench

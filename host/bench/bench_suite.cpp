@@ -163,20 +163,6 @@ std::string now_utc()
     return text;
 }
 
-std::string fixed(double v, int precision)
-{
-    char text[48];
-    std::snprintf(text, sizeof(text), "%.*f", precision, v);
-    return text;
-}
-
-std::string pad(std::string s, std::size_t width)
-{
-    if (s.size() < width)
-        s.append(width - s.size(), ' ');
-    return s;
-}
-
 struct BatchFigures {
     std::string name;
     std::size_t rays = 0;

@@ -76,25 +76,11 @@ bool selected(const std::string& name, const std::vector<std::string>& filters)
            std::any_of(filters.begin(), filters.end(), [&](const std::string& f) { return name.rfind(f, 0) == 0; });
 }
 
-std::string fixed(double v, int precision)
-{
-    char text[48];
-    std::snprintf(text, sizeof(text), "%.*f", precision, v);
-    return text;
-}
-
 std::string general(double v)
 {
     char text[48];
     std::snprintf(text, sizeof(text), "%.4g", v);
     return text;
-}
-
-std::string pad(std::string s, std::size_t width)
-{
-    if (s.size() < width)
-        s.append(width - s.size(), ' ');
-    return s;
 }
 
 Measurement scaled(Measurement m, double factor)
