@@ -79,7 +79,7 @@ GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, Tra
                      std::optional<bool> while_while)
     : context_(context),
       backend_(checked(context, scene, backend)),
-      frame_(context, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+      frame_(context, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
              Buffer::Memory::device),
       windows_(plan_storage_windows(context, backend == TraceBackend::bvh ? scene.wide_nodes.size() : 0,
                                     scene.triangles.size(), window_caps)),

@@ -60,7 +60,7 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
     : context_(context), frame_(frame), texture_path_(resolve_texture_path(textures, context, scene.textures)),
       bindless_(texture_path_ == TexturePath::bindless ? std::make_unique<BindlessTextures>(context, scene.textures)
                                                         : nullptr),
-      frame_buffer_(context, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+      frame_buffer_(context, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                     Buffer::Memory::device),
       windows_(plan_storage_windows(context, device.nodes.size(),
                                     std::max({scene.triangles.size(), scene.shading.size(), scene.texcoords.size()}),

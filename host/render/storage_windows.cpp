@@ -120,7 +120,6 @@ StorageWindows plan_storage_windows(const VulkanContext& context, std::uint64_t 
 std::vector<VkDescriptorType> scene_descriptor_types(std::uint32_t binding_count)
 {
     std::vector<VkDescriptorType> types(binding_count, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    types.at(gpu::RS_BINDING_FRAME) = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     for (std::uint32_t b : {gpu::RS_BINDING_NODES_TEXELS, gpu::RS_BINDING_TRIANGLES_TEXELS})
         types.at(b) = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     return types;

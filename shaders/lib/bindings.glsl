@@ -7,7 +7,10 @@
 // Nodes, triangles, shading normals and texture coordinates: read through load_node() etc. (windows).
 #include "lib/storage_windows.glsl"
 
-layout(std140, set = 0, binding = RS_BINDING_FRAME) uniform FrameBlock { FrameParams frame; };
+// The frame's constants as a storage buffer, not a uniform buffer: Mesa 22.3's lavapipe inlines the values of
+// uniform buffers that loops and branches depend on and rebuilds the kernel each time the pipeline is bound,
+// which without a writable shader cache made renders 4-20x slower (docs/benchmarks.md, third session).
+layout(std430, set = 0, binding = RS_BINDING_FRAME) readonly buffer FrameBlock { FrameParams frame; };
 layout(std430, set = 0, binding = RS_BINDING_MATERIALS) readonly buffer MaterialBlock { Material materials[]; };
 layout(std430, set = 0, binding = RS_BINDING_LIGHTS) readonly buffer LightBlock { Light lights[]; };
 layout(std430, set = 0, binding = RS_BINDING_ACCUMULATION) buffer AccumulationBlock { vec4 accumulation[]; };

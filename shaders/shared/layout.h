@@ -19,7 +19,7 @@ namespace rs::gpu {
 #endif
 
 // Descriptor set 0 bindings, shared by every integrator.
-RS_CONST(uint, RS_BINDING_FRAME, 0u);        // uniform FrameParams
+RS_CONST(uint, RS_BINDING_FRAME, 0u);        // FrameParams, a read-only storage buffer (lib/bindings.glsl)
 RS_CONST(uint, RS_BINDING_NODES, 1u);        // WideBvhNode[]
 RS_CONST(uint, RS_BINDING_TRIANGLES, 2u);    // Triangle[] in BVH leaf order
 RS_CONST(uint, RS_BINDING_SHADING, 3u);      // TriangleShading[] in the same order
