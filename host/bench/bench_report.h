@@ -1,8 +1,8 @@
 // The benchmark's output: one JSON record per measurement (written with --json) and the readable table.
 #pragma once
 
-#include <filesystem>
 #include <cstddef>
+#include <filesystem>
 #include <string>
 #include <vector>
 

@@ -57,7 +57,7 @@ void bind_storage_windows(ComputePipeline& pipeline, std::uint32_t binding, cons
 std::vector<std::uint32_t> storage_window_descriptor_counts(std::uint32_t binding_count);
 
 // Descriptor types for a set of `binding_count` bindings that includes shared/layout.h's: storage buffers
-// but for the frame's uniform buffer and the texel arrays' uniform texel buffers.
+// (the frame's constants included: lib/bindings.glsl says why), but for the texel arrays' uniform texel buffers.
 std::vector<VkDescriptorType> scene_descriptor_types(std::uint32_t binding_count);
 
 // The texel-buffer views of the nodes and triangles; they must outlive the pipeline's use of its descriptors.
