@@ -1,6 +1,7 @@
 #include "bvh/thread_pool.h"
 
 #include <algorithm>
+#include <chrono>
 #include <system_error>
 #include <utility>
 
@@ -33,6 +34,37 @@ ThreadPool::~ThreadPool()
         t.join();
 }
 
+namespace {
+
+// How long a thread that has run out of work polls for more before it sleeps. A builder's parallel steps
+// come tens to hundreds of microseconds apart, and waking a sleeping thread costs about as much
+// (a futex wake and a reschedule; 40-65 us a fork-join on a 2-core virtual machine, measured).
+constexpr auto kSpin = std::chrono::microseconds(200);
+
+void relax()
+{
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#else
+    std::this_thread::yield();
+#endif
+}
+
+template <class Done>
+bool spin_until(Done done)
+{
+    const auto start = std::chrono::steady_clock::now();
+    for (unsigned k = 1;; ++k) {
+        if (done())
+            return true;
+        relax();
+        if ((k & 63) == 0 && std::chrono::steady_clock::now() - start > kSpin)
+            return false;
+    }
+}
+
+} // namespace
+
 void ThreadPool::run(std::uint32_t count, const std::function<void(std::uint32_t, unsigned)>& job)
 {
     {
@@ -42,12 +74,15 @@ void ThreadPool::run(std::uint32_t count, const std::function<void(std::uint32_t
         next_ = 0;
         failure_ = nullptr;
         working_ = unsigned(helpers_.size());
-        ++generation_;
+        generation_.fetch_add(1, std::memory_order_release);
     }
     wake_.notify_all();
     work(job, count, 0);
-    std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [this] { return working_ == 0; });
+    if (!spin_until([this] { return working_.load(std::memory_order_acquire) == 0; })) {
+        std::unique_lock<std::mutex> lock(mutex_);
+        done_.wait(lock, [this] { return working_.load() == 0; });
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
     job_ = nullptr;
     if (failure_)
         std::rethrow_exception(std::exchange(failure_, nullptr));
@@ -70,6 +105,7 @@ void ThreadPool::serve(unsigned worker)
 {
     std::uint64_t seen = 0;
     for (;;) {
+        spin_until([&] { return stop_.load(std::memory_order_relaxed) || generation_.load(std::memory_order_acquire) != seen; });
         std::unique_lock<std::mutex> lock(mutex_);
         wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
         if (stop_)
@@ -79,9 +115,10 @@ void ThreadPool::serve(unsigned worker)
         const std::uint32_t count = count_;
         lock.unlock();
         work(*job, count, worker);
-        lock.lock();
-        if (--working_ == 0)
+        if (working_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+            lock.lock(); // so that the caller is either before its check of working_ or waiting
             done_.notify_one();
+        }
     }
 }
 

@@ -22,6 +22,9 @@ unsigned build_threads(int requested);
 // exception (on any thread) stops the handing out of further indices, and run() rethrows it on the calling
 // thread once the calls already started have returned, so that out of memory inside a parallel build
 // reaches the caller's error handling instead of ending the process (std::terminate).
+// Threads without work poll for the next run for a fraction of a millisecond before they sleep, and the
+// caller polls for the helpers' end the same way: a builder's fork-joins come that close together, and a
+// sleeping thread takes longer to wake (thread_pool.cpp).
 class ThreadPool {
 public:
     explicit ThreadPool(unsigned threads);
@@ -39,13 +42,13 @@ private:
     std::vector<std::thread> helpers_;
     std::mutex mutex_;
     std::condition_variable wake_, done_;
-    const std::function<void(std::uint32_t, unsigned)>* job_ = nullptr;
-    std::uint32_t count_ = 0;
+    const std::function<void(std::uint32_t, unsigned)>* job_ = nullptr; // under mutex_
+    std::uint32_t count_ = 0;                                           // under mutex_
     std::atomic<std::uint32_t> next_{0};
     std::exception_ptr failure_; // the first exception a job threw in this run (under mutex_)
-    unsigned working_ = 0;
-    std::uint64_t generation_ = 0;
-    bool stop_ = false;
+    std::atomic<unsigned> working_{0};
+    std::atomic<std::uint64_t> generation_{0}; // written under mutex_, read by spinning helpers without it
+    std::atomic<bool> stop_{false};
 };
 
 // Calls body(i) for every i in [0, count) on `pool`, or on the calling thread when pool is null.

@@ -28,6 +28,28 @@ TEST(ThreadPool, RunsEveryIndexOnce)
         EXPECT_EQ(runs[i].load(), 1) << "index " << i;
 }
 
+// Runs that follow each other at once (the helpers still polling) and runs after a pause longer than the
+// polling (the helpers asleep) each run every index once and return only after all of them.
+TEST(ThreadPool, RunsBackToBackAndAfterItsThreadsHaveSlept)
+{
+    ThreadPool pool(3);
+    std::vector<std::atomic<int>> runs(64);
+    for (int round = 0; round < 2000; ++round) {
+        pool.run(std::uint32_t(runs.size()), [&](std::uint32_t i, unsigned) { ++runs[i]; });
+        for (std::size_t i = 0; i < runs.size(); ++i)
+            ASSERT_EQ(runs[i].load(), round + 1) << "index " << i << ", back-to-back round " << round;
+    }
+    for (int round = 0; round < 5; ++round) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        std::atomic<int> ran{0};
+        pool.run(16, [&](std::uint32_t, unsigned) {
+            std::this_thread::sleep_for(std::chrono::microseconds(300)); // outlasts the caller's polling
+            ++ran;
+        });
+        EXPECT_EQ(ran.load(), 16) << "after a pause, round " << round;
+    }
+}
+
 TEST(ThreadPool, CarriesAJobsExceptionBackToTheCaller)
 {
     ThreadPool pool(4);
