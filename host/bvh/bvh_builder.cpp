@@ -497,22 +497,24 @@ std::uint32_t partition_and_bin(PrimRef* refs, std::uint32_t begin, std::uint32_
 // The chunks a node of n >= kChunkedPartitionMin primitives is partitioned in: at least 4k primitives each.
 std::uint32_t partition_chunks(std::uint32_t n) { return std::clamp(n >> 12, 2u, kMaxChunks); }
 
-// Bins for the chunks of partition_in_chunks, per side, kept from one node to the next.
+// Bins for partition_in_chunks on a pool: one set per side and thread, kept from one node to the next.
 struct ChunkBins {
     std::vector<std::unique_ptr<Bins>> left, right;
-    void reserve(std::uint32_t chunks)
+    void reserve(std::uint32_t threads)
     {
         for (auto* sets : {&left, &right})
-            while (sets->size() < chunks)
+            while (sets->size() < threads)
                 sets->push_back(std::unique_ptr<Bins>(new Bins)); // not value-initialised: cleared as used
     }
 };
 
 // partition_and_bin for a large node, in a way that runs on several threads: each chunk is partitioned in
-// place and binned into its own bins, then the right-side primitives that lie before the final middle are
-// swapped with the left-side ones after it, in pieces, and the chunks' bins merged (exact, so the same bins
-// as one pass). Which primitives end on which side is partition_and_bin's; their order within a side depends
-// only on n, never on the threads.
+// place and binned, then the right-side primitives that lie before the final middle are swapped with the
+// left-side ones after it, in pieces. On a pool each thread bins its chunks into bins of its own, merged at
+// the end: bins are exact, so which thread took which chunk does not change them, and a set per thread
+// rather than per chunk keeps the clearing and merging (a set is 25 KB at 128 bins) off the other
+// threads' caches. Which primitives end on which side is partition_and_bin's; their order within a side
+// depends only on n, never on the threads.
 std::uint32_t partition_in_chunks(PrimRef* refs, std::uint32_t begin, std::uint32_t end, const BinMap& map, int axis,
                                   int bin, Bins* left_bins, const BinMap& left_map, Bins* right_bins,
                                   const BinMap& right_map, ThreadPool* pool, ChunkBins& chunk_bins)
@@ -520,18 +522,32 @@ std::uint32_t partition_in_chunks(PrimRef* refs, std::uint32_t begin, std::uint3
     const std::uint32_t n = end - begin;
     const std::uint32_t chunks = partition_chunks(n);
     const std::uint32_t step = (n + chunks - 1) / chunks;
-    chunk_bins.reserve(chunks);
+    const unsigned threads = pool ? pool->size() : 0;
+    chunk_bins.reserve(threads);
+    std::vector<char> started(threads, 0); // a thread's bins are cleared at its first chunk
     std::array<std::uint32_t, kMaxChunks> mid{};
-    for_each_index(pool, chunks, [&](std::uint32_t c) {
+    const auto partition_chunk = [&](std::uint32_t c, unsigned thread) {
         const std::uint32_t b = begin + std::min(n, c * step), e = begin + std::min(n, c * step + step);
-        Bins* l = left_bins ? chunk_bins.left[c].get() : nullptr;
-        Bins* r = right_bins ? chunk_bins.right[c].get() : nullptr;
-        if (l)
-            l->clear(left_map.bins);
-        if (r)
-            r->clear(right_map.bins);
+        Bins* l = left_bins;
+        Bins* r = right_bins;
+        if (pool) {
+            l = left_bins ? chunk_bins.left[thread].get() : nullptr;
+            r = right_bins ? chunk_bins.right[thread].get() : nullptr;
+            if (!started[thread]) {
+                if (l)
+                    l->clear(left_map.bins);
+                if (r)
+                    r->clear(right_map.bins);
+                started[thread] = 1;
+            }
+        }
         mid[c] = partition_and_bin(refs, b, e, map, axis, bin, l, left_map, r, right_map);
-    });
+    };
+    if (pool)
+        pool->run(chunks, partition_chunk);
+    else
+        for (std::uint32_t c = 0; c < chunks; ++c)
+            partition_chunk(c, 0);
 
     // Each chunk is [left part][right part]. Misplaced: right parts before the final middle and left parts
     // after it, as many of one as of the other; the k-th of each are swapped.
@@ -574,11 +590,13 @@ std::uint32_t partition_in_chunks(PrimRef* refs, std::uint32_t begin, std::uint3
                 ++il, ol = 0;
         }
     });
-    for (std::uint32_t c = 0; c < chunks; ++c) {
+    for (unsigned t = 0; t < threads; ++t) {
+        if (!started[t])
+            continue;
         if (left_bins)
-            left_bins->merge(*chunk_bins.left[c], left_map.bins);
+            left_bins->merge(*chunk_bins.left[t], left_map.bins);
         if (right_bins)
-            right_bins->merge(*chunk_bins.right[c], right_map.bins);
+            right_bins->merge(*chunk_bins.right[t], right_map.bins);
     }
     return middle;
 }
