@@ -21,7 +21,7 @@ enum class BvhBuilder {
 
 struct BvhBuildOptions {
     int bins = 128;             // SAH bins per axis at the largest nodes; a node of n primitives uses
-                                // clamp(n / 32, min(bins, 24), bins), and nodes of at most 16 an exact sweep
+                                // clamp(n / 32, clamp(n / 4, 12, 24), bins) (at most bins), and nodes of at most 16 an exact sweep
     int max_leaf_size = 8;      // a leaf never holds more triangles than this
     // SAH cost of visiting an inner node, relative to one triangle test (MacDonald and Booth 1990). Visiting an
     // inner node tests both child boxes, and on lavapipe a slab test costs more than a watertight triangle

@@ -359,12 +359,15 @@ constexpr std::uint32_t kSweepBelow = 16;
 // Bins for a node of n primitives. The large nodes near the root dominate the SAH cost, and there a bin
 // boundary misplaced by 1/bins of the extent costs most (a city's streets fall between 32 bins); their
 // binning pass costs the same for any bin count, so they get many. Small nodes get fewer, which saves the
-// clearing and sweeping of bins that would mostly stay empty (measured: docs/benchmarks.md), but not
-// below 24: with 16, a 1M soup of large random triangles came out 5.2% above the full sweep's SAH cost
-// (4.1% with 24; the binned centroid range of a node of large triangles is coarse).
+// clearing and sweeping of bins that would mostly stay empty (measured: docs/benchmarks.md): 24 for nodes
+// of 96 to 768 primitives, and n / 4 but at least 12 below 96, just above the exact sweeps, where clearing
+// and sweeping the bins cost more than binning the few primitives (2-4% of a 100k build's time, the SAH
+// cost within 0.1%). Before the exact sweeps, 16 bins at every small node left a 1M soup of large random
+// triangles 5.2% above the full sweep's SAH cost.
 int bins_for(std::uint32_t n, int bins)
 {
-    return std::clamp(int(n / 32), std::min(bins, 24), bins);
+    const int small = std::clamp(int(n / 4), std::min(bins, 12), std::min(bins, 24));
+    return std::clamp(int(n / 32), small, bins);
 }
 
 void add_to(Task& t, const PrimRef& r)
@@ -714,6 +717,29 @@ void rank_sort(const float* keys, std::uint32_t n, std::uint8_t* order)
         order[rank[i]] = std::uint8_t(i);
 }
 
+// Whether a node of m <= max_leaf primitives becomes a leaf whatever its best split: every split's cost,
+// area(left) x count(left) + area(right) x count(right), is at least the sum of the primitives' own box
+// areas (a child's box holds each of its primitives' boxes), so where m x area(node) does not exceed
+// traversal_cost x area(node) plus that sum, the leaf wins the comparison below without the sweep. Areas
+// are computed as the sweep computes them (area_of, monotonic in the box: every rounding is), and the
+// margin keeps an exact tie, where the sweep's rounding could decide, on the sweep's side. Two primitives
+// always pass at the default costs, and most groups of three or four adjacent triangles of a mesh.
+template <class Area>
+bool leaf_without_sweep(const PrimRef* local, const std::uint8_t* members, std::uint32_t m, const Box& bounds,
+                        const Settings& settings, Area area_of)
+{
+    double own = 0.0;
+    for (std::uint32_t i = 0; i < m; ++i) {
+        Box box;
+        box.grow(local[members[i]].vlo(), local[members[i]].vhi());
+        own += area_of(box);
+    }
+    const double node_area = area(bounds);
+    const double leaf = settings.triangle_cost * m * node_area;
+    const double inner_at_least = settings.traversal_cost * node_area + settings.triangle_cost * own;
+    return leaf < inner_at_least * (1.0 - 1e-9);
+}
+
 // Builds the subtree of a node of at most kSweepBelow primitives whose node is already nodes[root_index]: every
 // node by an exact SAH sweep (MacDonald and Booth 1990) over its centroids sorted along each axis, with the
 // same leaf, depth and tie rules as build_subtree's. The primitives are copied into a local array and sorted
@@ -768,6 +794,10 @@ void build_small(PrimRef* refs, const Task& root, std::uint32_t root_index, cons
                 refs[root.begin + b + i] = local[order[0][b + i]];
         };
         if (m == 1 || item.depth >= settings.max_depth) { // the depth rule guarantees m <= max_leaf here
+            make_leaf();
+            continue;
+        }
+        if (m <= settings.max_leaf && leaf_without_sweep(local, order[0] + b, m, item.bounds, settings, area_of)) {
             make_leaf();
             continue;
         }
