@@ -38,7 +38,10 @@ namespace {
 
 // How long a thread that has run out of work polls for more before it sleeps. A builder's parallel steps
 // come tens to hundreds of microseconds apart, and waking a sleeping thread costs about as much
-// (a futex wake and a reschedule; 40-65 us a fork-join on a 2-core virtual machine, measured).
+// (a futex wake and a reschedule; 40-65 us a fork-join on a 2-core virtual machine, measured). The polling
+// yields the processor now and then, so that a thread waiting to run on the same core (a helper just
+// started, another process's) is not kept off it: without that, making a pool and running one job took
+// 300 us instead of 60 here.
 constexpr auto kSpin = std::chrono::microseconds(200);
 
 void relax()
@@ -58,8 +61,11 @@ bool spin_until(Done done)
         if (done())
             return true;
         relax();
-        if ((k & 63) == 0 && std::chrono::steady_clock::now() - start > kSpin)
-            return false;
+        if ((k & 63) == 0) {
+            if (std::chrono::steady_clock::now() - start > kSpin)
+                return false;
+            std::this_thread::yield();
+        }
     }
 }
 
