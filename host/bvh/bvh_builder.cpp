@@ -719,8 +719,8 @@ void rank_sort(const float* keys, std::uint32_t n, std::uint8_t* order)
 
 // Whether a node of m <= max_leaf primitives becomes a leaf whatever its best split: every split's cost,
 // area(left) x count(left) + area(right) x count(right), is at least the sum of the primitives' own box
-// areas (a child's box holds each of its primitives' boxes), so where m x area(node) does not exceed
-// traversal_cost x area(node) plus that sum, the leaf wins the comparison below without the sweep. Areas
+// areas (a child's box holds each of its primitives' boxes), so where m x area(node) is below
+// traversal_cost x area(node) plus that sum, the leaf wins build_small's comparison without the sweep. Areas
 // are computed as the sweep computes them (area_of, monotonic in the box: every rounding is), and the
 // margin keeps an exact tie, where the sweep's rounding could decide, on the sweep's side. Two primitives
 // always pass at the default costs, and most groups of three or four adjacent triangles of a mesh.

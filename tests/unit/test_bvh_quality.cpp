@@ -157,6 +157,30 @@ TEST(BvhQuality, FullSweepFindsTheExactBestRootSplit)
     EXPECT_GE(bvh_stats(coarse).sah_cost, bvh_stats(bvh).sah_cost * 0.999);
 }
 
+// The lowest SAH cost, area(left) x count(left) + area(right) x count(right), over every axis and every
+// split of the triangles' centroids sorted along it: the splits an exact sweep considers, by brute force.
+double best_centroid_split_cost(const Soup& soup)
+{
+    const std::vector<PrimitiveBox> boxes = triangle_boxes(soup);
+    const std::size_t n = boxes.size();
+    double best = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a) {
+        std::vector<PrimitiveBox> sorted = boxes;
+        std::stable_sort(sorted.begin(), sorted.end(), [a](const PrimitiveBox& x, const PrimitiveBox& y) {
+            return (x.lo[a] * 0.5f + x.hi[a] * 0.5f) < (y.lo[a] * 0.5f + y.hi[a] * 0.5f);
+        });
+        for (std::size_t k = 1; k < n; ++k) {
+            glm::vec3 llo(INFINITY), lhi(-INFINITY), rlo(INFINITY), rhi(-INFINITY);
+            for (std::size_t i = 0; i < n; ++i) {
+                (i < k ? llo : rlo) = glm::min(i < k ? llo : rlo, sorted[i].lo);
+                (i < k ? lhi : rhi) = glm::max(i < k ? lhi : rhi, sorted[i].hi);
+            }
+            best = std::min(best, area(llo, lhi) * double(k) + area(rlo, rhi) * double(n - k));
+        }
+    }
+    return best;
+}
+
 TEST(BvhQuality, SmallNodesTakeTheExactBestSplit)
 {
     // Nodes of at most 16 triangles are split by an exact sweep over centroids sorted along each axis
@@ -178,22 +202,7 @@ TEST(BvhQuality, SmallNodesTakeTheExactBestSplit)
                 soup.push_back(c + 0.2f * glm::vec3(pos(rng), pos(rng), pos(rng)));
         }
         SCOPED_TRACE(round);
-        const std::vector<PrimitiveBox> boxes = triangle_boxes(soup);
-        double best = std::numeric_limits<double>::infinity();
-        for (int a = 0; a < 3; ++a) {
-            std::vector<PrimitiveBox> sorted = boxes;
-            std::stable_sort(sorted.begin(), sorted.end(), [a](const PrimitiveBox& x, const PrimitiveBox& y) {
-                return (x.lo[a] * 0.5f + x.hi[a] * 0.5f) < (y.lo[a] * 0.5f + y.hi[a] * 0.5f);
-            });
-            for (std::size_t k = 1; k < n; ++k) {
-                glm::vec3 llo(INFINITY), lhi(-INFINITY), rlo(INFINITY), rhi(-INFINITY);
-                for (std::size_t i = 0; i < n; ++i) {
-                    (i < k ? llo : rlo) = glm::min(i < k ? llo : rlo, sorted[i].lo);
-                    (i < k ? lhi : rhi) = glm::max(i < k ? lhi : rhi, sorted[i].hi);
-                }
-                best = std::min(best, area(llo, lhi) * double(k) + area(rlo, rhi) * double(n - k));
-            }
-        }
+        const double best = best_centroid_split_cost(soup);
         const Bvh bvh = build_bvh(soup);
         expect_valid(bvh, soup, 8, gpu::RS_BVH_STACK_SIZE);
         ASSERT_EQ(bvh.nodes[0].count, 0u);
@@ -216,6 +225,47 @@ TEST(BvhQuality, SmallNodesTakeTheExactBestSplit)
                                   area(right.bounds_min, right.bounds_max) * count_under(bvh.nodes[0].first);
         EXPECT_NEAR(root_split, best, 1e-5 * best);
     }
+}
+
+// A node that a leaf may hold (at most max_leaf_size triangles) becomes a leaf exactly when the leaf's
+// cost, count x area, is at most traversal_cost x area plus the best split's cost (MacDonald and Booth
+// 1990), whether the builder sweeps it or sees without a sweep that the leaf must win. Clusters of 2-8
+// triangles from overlapping to far apart take both sides; the margin leaves out near-ties, where float and
+// double areas may decide differently.
+TEST(BvhQuality, SmallNodesBecomeLeavesExactlyWhenTheLeafCostsLess)
+{
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> pos(-1.0f, 1.0f);
+    const BvhBuildOptions options;
+    int leaves = 0, splits = 0;
+    for (int round = 0; round < 400; ++round) {
+        const std::size_t n = 2 + round % 7;
+        const float spread = 0.02f + 0.1f * float(round % 23); // of the triangles' centres, against size 0.2
+        Soup soup;
+        for (std::size_t t = 0; t < n; ++t) {
+            const glm::vec3 c = spread * glm::vec3(pos(rng), pos(rng), pos(rng));
+            for (int k = 0; k < 3; ++k)
+                soup.push_back(c + 0.1f * glm::vec3(pos(rng), pos(rng), pos(rng)));
+        }
+        const std::vector<PrimitiveBox> boxes = triangle_boxes(soup);
+        glm::vec3 lo(INFINITY), hi(-INFINITY);
+        for (const PrimitiveBox& b : boxes)
+            lo = glm::min(lo, b.lo), hi = glm::max(hi, b.hi);
+        const double node = area(lo, hi);
+        const double leaf = options.triangle_cost * double(n) * node;
+        const double inner = options.traversal_cost * node + options.triangle_cost * best_centroid_split_cost(soup);
+        if (std::abs(leaf - inner) < 1e-4 * leaf)
+            continue;
+        SCOPED_TRACE(::testing::Message() << "round " << round << ", " << n << " triangles, leaf " << leaf
+                                          << ", split " << inner);
+        const Bvh bvh = build_bvh(soup, options);
+        expect_valid(bvh, soup, std::uint32_t(options.max_leaf_size), gpu::RS_BVH_STACK_SIZE);
+        EXPECT_EQ(bvh.nodes[0].count > 0, leaf < inner);
+        (leaf < inner ? leaves : splits) += 1;
+    }
+    // Both outcomes were checked, many times each.
+    EXPECT_GT(leaves, 50);
+    EXPECT_GT(splits, 50);
 }
 
 TEST(BvhQuality, BinnedSahIsWithinFivePercentOfFullSweep)
