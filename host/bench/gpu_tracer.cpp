@@ -52,9 +52,9 @@ TraceBackend checked(const VulkanContext& context, const TracedScene& scene, Tra
     if (scene.triangles.empty())
         throw GpuError("ray query backend: the scene has no triangles");
     for (const gpu::Triangle& t : scene.triangles)
-        if ((t.flags & (gpu::RS_PRIMITIVE_KIND_MASK | gpu::RS_TRIANGLE_HIT_FILTERED)) != 0)
+        if ((t.flags & (gpu::RS_PRIMITIVE_KIND_MASK | gpu::RS_TRIANGLE_HIT_FILTERED | gpu::RS_TRIANGLE_CULL_BACK_FACES)) != 0)
             throw GpuError("ray query backend: triangle " + std::to_string(t.source) +
-                           " is an analytic shape or has a hit filter; only the BVH backend traces those");
+                           " is an analytic shape, has a hit filter or culls back faces; only the BVH backend traces those");
     return backend;
 }
 

@@ -7,6 +7,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "shared/hit_filter.h"
 #include "shared/intersect_shapes.h"
 
 namespace rs {
@@ -89,6 +90,7 @@ bool traverse(const SceneBvh& bvh, const Ray& ray, Hit& hit)
                 float t;
                 glm::vec3 bary;
                 if (gpu::intersect_primitive(local.wray, local.origin, local.direction, tri, t_min, t_max, t, bary) &&
+                    !gpu::back_face_culled(tri, local.direction) &&
                     ((tri.flags & gpu::RS_TRIANGLE_HIT_FILTERED) == 0u || !bvh.filter ||
                      bvh.filter(tri, i, bary, local.origin, local.direction))) {
                     hit = Hit{t, i, bary, instance};

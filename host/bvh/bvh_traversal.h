@@ -38,9 +38,9 @@ bool trace_any(const Bvh& bvh, std::span<const gpu::Triangle> triangles, const R
 // otherwise nodes[0] is the root of the top level, whose leaves each hold one instance, and every BLAS is a
 // subtree of `nodes` whose primitives are in its instance's object space.
 // Whether an intersection with primitive `primitive` (bary: its Hit::bary; origin, direction: the ray as the
-// traversal holds it at that primitive) is a hit: the CPU side of shaders/lib/hit_filter.glsl (alpha modes,
-// back-face culling), made by host/packed/hit_filter.h. Asked only for primitives flagged
-// RS_TRIANGLE_HIT_FILTERED.
+// traversal holds it at that primitive) is a hit: the CPU side of shaders/lib/hit_filter.glsl (alpha modes),
+// made by host/packed/hit_filter.h. Asked only for primitives flagged RS_TRIANGLE_HIT_FILTERED; the
+// traversal culls primitives flagged RS_TRIANGLE_CULL_BACK_FACES itself, as lib/traverse.glsl does.
 using HitFilter = std::function<bool(const gpu::Triangle& primitive_record, std::uint32_t primitive, glm::vec3 bary,
                                      glm::vec3 origin, glm::vec3 direction)>;
 

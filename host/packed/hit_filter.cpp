@@ -24,11 +24,13 @@ int wrap_texel(int i, int n, std::uint32_t mode)
 
 void flag_hit_filtered(std::vector<gpu::Triangle>& triangles, const std::vector<gpu::Material>& materials)
 {
-    constexpr gpu::uint filtering =
-        gpu::RS_MATERIAL_ALPHA_MASK | gpu::RS_MATERIAL_ALPHA_BLEND | gpu::RS_MATERIAL_CULL_BACK_FACES;
     for (gpu::Triangle& t : triangles) {
-        const bool filtered = t.material < materials.size() && (materials[t.material].flags.x & filtering) != 0u;
-        t.flags = (t.flags & ~gpu::RS_TRIANGLE_HIT_FILTERED) | (filtered ? gpu::RS_TRIANGLE_HIT_FILTERED : 0u);
+        const gpu::uint material = t.material < materials.size() ? materials[t.material].flags.x : 0u;
+        const bool alpha = (material & (gpu::RS_MATERIAL_ALPHA_MASK | gpu::RS_MATERIAL_ALPHA_BLEND)) != 0u;
+        const bool cull = (material & gpu::RS_MATERIAL_CULL_BACK_FACES) != 0u &&
+                          (t.flags & gpu::RS_PRIMITIVE_KIND_MASK) == gpu::RS_PRIMITIVE_TRIANGLE;
+        t.flags &= ~(gpu::RS_TRIANGLE_HIT_FILTERED | gpu::RS_TRIANGLE_CULL_BACK_FACES);
+        t.flags |= (alpha ? gpu::RS_TRIANGLE_HIT_FILTERED : 0u) | (cull ? gpu::RS_TRIANGLE_CULL_BACK_FACES : 0u);
     }
 }
 
@@ -66,8 +68,6 @@ HitFilter make_hit_filter(const std::vector<gpu::Triangle>& triangles, const std
         if ((tri.flags & gpu::RS_TRIANGLE_HIT_FILTERED) == 0u || tri.material >= materials.size())
             return true;
         const gpu::Material& m = materials[tri.material];
-        if (gpu::back_face_culled(m.flags.x, tri, direction))
-            return false;
         if ((m.flags.x & (gpu::RS_MATERIAL_ALPHA_MASK | gpu::RS_MATERIAL_ALPHA_BLEND)) == 0u)
             return true;
         float alpha = m.base_color.a;

@@ -11,11 +11,13 @@
 
 namespace rs {
 
-// Sets RS_TRIANGLE_HIT_FILTERED on every primitive whose material has RS_MATERIAL_ALPHA_MASK, _BLEND or
-// _CULL_BACK_FACES, and clears it on the others, so that the rest cost the traversal one bit test.
+// Sets RS_TRIANGLE_HIT_FILTERED on every primitive whose material has RS_MATERIAL_ALPHA_MASK or _BLEND and
+// RS_TRIANGLE_CULL_BACK_FACES on every triangle whose material has RS_MATERIAL_CULL_BACK_FACES, and clears
+// them on the others, so that the rest cost the traversal one bit test.
 void flag_hit_filtered(std::vector<gpu::Triangle>& triangles, const std::vector<gpu::Material>& materials);
 
-// What lib/hit_filter.glsl's hit_exists decides, for the CPU traversal (SceneBvh::filter). The arrays must
+// What lib/hit_filter.glsl's hit_exists decides (the alpha modes; the traversal culls back faces itself),
+// for the CPU traversal (SceneBvh::filter). The arrays must
 // outlive the returned function.
 HitFilter make_hit_filter(const std::vector<gpu::Triangle>& triangles, const std::vector<gpu::Material>& materials,
                           const std::vector<gpu::TriangleTexcoords>& texcoords, const PackedTextures& textures);

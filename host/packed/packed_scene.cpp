@@ -203,6 +203,11 @@ std::vector<std::uint32_t> traversal_specialization(std::span<const gpu::Triangl
                     [](const gpu::Triangle& t) { return (t.flags & gpu::RS_TRIANGLE_HIT_FILTERED) != 0u; })
             ? 1u
             : 0u;
+    values[gpu::RS_SPEC_CULL_BACK_FACES] =
+        std::any_of(primitives.begin(), primitives.end(),
+                    [](const gpu::Triangle& t) { return (t.flags & gpu::RS_TRIANGLE_CULL_BACK_FACES) != 0u; })
+            ? 1u
+            : 0u;
     values[gpu::RS_SPEC_ANALYTIC] =
         std::any_of(primitives.begin(), primitives.end(),
                     [](const gpu::Triangle& t) { return (t.flags & gpu::RS_PRIMITIVE_KIND_MASK) != gpu::RS_PRIMITIVE_TRIANGLE; })

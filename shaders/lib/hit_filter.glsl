@@ -1,7 +1,7 @@
 // The traversal's hook for primitives flagged RS_TRIANGLE_HIT_FILTERED: whether an intersection is a hit,
-// by the material's alpha mode and back-face culling (shared/hit_filter.h; docs/textures.md). Called for
-// every query, closest-hit and any-hit alike, so camera, secondary and shadow rays all see the same
-// surfaces. Alpha is baseColorFactor.a times the baseColorTexture's alpha at level 0 (the traversal has no ray
+// by the material's alpha mode (shared/hit_filter.h; docs/textures.md); back faces are culled before it, by
+// the primitive's own flag (lib/traverse.glsl). Called for every query, closest-hit and any-hit alike, so
+// camera, secondary and shadow rays all see the same surfaces. Alpha is baseColorFactor.a times the baseColorTexture's alpha at level 0 (the traversal has no ray
 // cone; level 0 also keeps minified cut-outs from dissolving), through the texture's TEXCOORD set and
 // KHR_texture_transform.
 #ifndef RAYSTACK_LIB_HIT_FILTER_GLSL
@@ -17,8 +17,6 @@
 bool hit_exists(Triangle tri, uint primitive, vec3 bary, vec3 origin, vec3 direction)
 {
     uvec4 flags = materials[tri.material].flags;
-    if (back_face_culled(flags.x, tri, direction))
-        return false;
     if ((flags.x & (RS_MATERIAL_ALPHA_MASK | RS_MATERIAL_ALPHA_BLEND)) == 0u)
         return true;
     float alpha = materials[tri.material].base_color.a;

@@ -11,6 +11,7 @@
 // The traversal's (lib/traverse.glsl), which the integrators' stages use too.
 layout(constant_id = RS_SPEC_TWO_LEVEL) const bool rs_two_level = true;
 layout(constant_id = RS_SPEC_HIT_FILTER) const bool rs_hit_filter = true;
+layout(constant_id = RS_SPEC_CULL_BACK_FACES) const bool rs_cull_back_faces = true;
 layout(constant_id = RS_SPEC_ANALYTIC) const bool rs_analytic = true;
 layout(constant_id = RS_SPEC_WHILE_WHILE) const bool rs_while_while = false; // a loop shape: either is right
 // The integrators' stages.

@@ -86,7 +86,7 @@ bool traverse(vec3 world_origin, vec3 world_direction, float t_min, float t_max,
                 vec3 bary;
                 bool intersected = rs_analytic ? intersect_primitive(wr, origin, direction, tri, t_min, hit.t, t, bary)
                                            : intersect_triangle(wr, tri.v0, tri.v1, tri.v2, t_min, hit.t, t, bary);
-                if (intersected &&
+                if (intersected && !(rs_cull_back_faces && back_face_culled(tri, direction)) &&
                     (!rs_hit_filter || (tri.flags & RS_TRIANGLE_HIT_FILTERED) == 0u || hit_exists(tri, i, bary, origin, direction))) {
                     hit.t = t;
                     hit.triangle = i;

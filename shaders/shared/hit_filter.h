@@ -47,11 +47,12 @@ RS_FN bool alpha_covers(uint material_flags, uint cutoff_bits, float alpha, uint
     return true;
 }
 
-// A triangle (counter-clockwise front, layout.h) whose material culls back faces, seen from behind. Edge-on
-// rays are not culled. Analytic shapes are never culled (no glTF material culls them).
-RS_FN bool back_face_culled(uint material_flags, Triangle tri, vec3 direction)
+// A triangle flagged RS_TRIANGLE_CULL_BACK_FACES (counter-clockwise front, layout.h) seen from behind.
+// Edge-on rays are not culled. Analytic shapes are never flagged (no glTF material culls them). The flag,
+// not the material, says it, so that the traversal reads no material for culling.
+RS_FN bool back_face_culled(Triangle tri, vec3 direction)
 {
-    if ((material_flags & RS_MATERIAL_CULL_BACK_FACES) == 0u || (tri.flags & RS_PRIMITIVE_KIND_MASK) != RS_PRIMITIVE_TRIANGLE)
+    if ((tri.flags & RS_TRIANGLE_CULL_BACK_FACES) == 0u)
         return false;
     return dot(cross(tri.v1 - tri.v0, tri.v2 - tri.v0), direction) > 0.0f;
 }

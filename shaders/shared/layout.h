@@ -58,7 +58,7 @@ RS_CONST(uint, RS_WIDE_BVH_STACK_SIZE, 99u);
 // before the driver compiles it: on lavapipe the alpha hook alone (an inlined texture fetch) made every ray
 // 2-5x slower (docs/benchmarks.md), though it never ran. Shaders that do not traverse ignore them.
 RS_CONST(uint, RS_SPEC_TWO_LEVEL, 0u);  // the BVH has a top level over instances (docs/instancing.md)
-RS_CONST(uint, RS_SPEC_HIT_FILTER, 1u); // some primitive is RS_TRIANGLE_HIT_FILTERED
+RS_CONST(uint, RS_SPEC_HIT_FILTER, 1u); // some primitive is RS_TRIANGLE_HIT_FILTERED (an alpha mode)
 RS_CONST(uint, RS_SPEC_ANALYTIC, 2u);   // some primitive is not a triangle (RS_PRIMITIVE_KIND_MASK)
 // The same for the integrators' optional stages (lib/scene_features.glsl, integrator_specialization): lavapipe
 // runs both sides of a branch under an execution mask, so a stage the scene cannot reach still costs its
@@ -74,7 +74,10 @@ RS_CONST(uint, RS_SPEC_NON_LAMBERT, 9u); // some material has metal, transmissio
 // small_scene_primitives (host/bvh/bvh.h), whose small leaves make lanes alternate between nodes and leaves,
 // where the nodes are read as texel arrays (render/storage_windows.cpp, specialization_with).
 RS_CONST(uint, RS_SPEC_WHILE_WHILE, 10u);
-RS_CONST(uint, RS_SPEC_COUNT, 11u);
+// Some primitive is RS_TRIANGLE_CULL_BACK_FACES (lib/traverse.glsl). Apart from the alpha filter, whose coin
+// and material reads every candidate intersection would pay for on lavapipe, used or not.
+RS_CONST(uint, RS_SPEC_CULL_BACK_FACES, 11u);
+RS_CONST(uint, RS_SPEC_COUNT, 12u);
 
 // A flattened BVH node, 32 bytes, depth-first order: an inner node's first child is the next node.
 //   count == 0: inner node, `first` is the index of the second child.
@@ -127,8 +130,11 @@ struct Triangle {
     uint flags;    // RS_TRIANGLE_* bits
 };
 RS_CONST(uint, RS_TRIANGLE_HAS_NORMALS, 1u);
-RS_CONST(uint, RS_TRIANGLE_HIT_FILTERED, 2u); // its material has an alpha mode or culls back faces: the
-                                              // traversal asks lib/hit_filter.glsl whether a hit exists
+RS_CONST(uint, RS_TRIANGLE_HIT_FILTERED, 2u); // its material's alpha mode is MASK or BLEND: the traversal
+                                              // asks lib/hit_filter.glsl whether a hit exists
+RS_CONST(uint, RS_TRIANGLE_CULL_BACK_FACES, 4u); // a triangle whose material culls back faces (glTF
+                                                 // doubleSided false): intersections seen from behind are
+                                                 // no hits (shared/hit_filter.h, back_face_culled)
 RS_CONST(uint, RS_PRIMITIVE_KIND_MASK, 0xF0u);
 RS_CONST(uint, RS_PRIMITIVE_TRIANGLE, 0x00u);
 RS_CONST(uint, RS_PRIMITIVE_SPHERE, 0x10u);

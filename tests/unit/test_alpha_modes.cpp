@@ -92,14 +92,18 @@ TEST(AlphaModes, LoaderReadsAlphaModeCutoffAndDoubleSided)
               gpu::RS_MATERIAL_ALPHA_BLEND);
     EXPECT_EQ(to_gpu_material(s.materials[0]).flags.x & (gpu::RS_MATERIAL_ALPHA_MASK | gpu::RS_MATERIAL_ALPHA_BLEND), 0u);
 
-    // Only the primitives of filtering materials carry the traversal's flag.
+    // The primitives of alpha-tested materials carry the hit filter's flag, those of culling materials the
+    // culling flag, and no others: materials 1 and 2 (MASK) cull and test alpha, 3 (BLEND) tests alpha, 0 culls.
     PackedScene packed = pack_scene(s);
-    for (const gpu::Triangle& t : packed.triangles)
-        EXPECT_NE(t.flags & gpu::RS_TRIANGLE_HIT_FILTERED, 0u) << "material " << t.material; // all cull or test alpha
+    for (const gpu::Triangle& t : packed.triangles) {
+        EXPECT_EQ((t.flags & gpu::RS_TRIANGLE_HIT_FILTERED) != 0u, t.material != 0u) << "material " << t.material;
+        EXPECT_EQ((t.flags & gpu::RS_TRIANGLE_CULL_BACK_FACES) != 0u, t.material != 3u) << "material " << t.material;
+    }
     s.materials[0].cull_back_faces = false;
     packed = pack_scene(s);
     for (const gpu::Triangle& t : packed.triangles)
-        EXPECT_EQ((t.flags & gpu::RS_TRIANGLE_HIT_FILTERED) != 0u, t.material != 0u) << "material " << t.material;
+        EXPECT_EQ((t.flags & gpu::RS_TRIANGLE_CULL_BACK_FACES) != 0u, t.material == 1u || t.material == 2u)
+            << "material " << t.material;
 }
 
 TEST(AlphaModes, UnknownModeWarnsAndNegativeCutoffIsAnError)
@@ -144,24 +148,27 @@ struct QuadTrace {
 };
 
 // The traversal's specialization constants (shared/layout.h, RS_SPEC_*) switch the hit filter off only for
-// scenes without a filtered primitive, the two-level walk only for single-level BVHs and the analytic shapes'
-// intersectors only for triangle-only scenes: switched off wrongly, the GPU tests of alpha modes, instancing
-// and analytic shapes would render these scenes wrong.
+// scenes without an alpha-tested primitive, back-face culling only for scenes without a culling one, the
+// two-level walk only for single-level BVHs and the analytic shapes' intersectors only for triangle-only
+// scenes: switched off wrongly, the GPU tests of alpha modes, culling, instancing and analytic shapes would
+// render these scenes wrong.
 TEST(AlphaModes, TraversalSpecializationSwitchesOffOnlyWhatTheSceneDoesNotUse)
 {
     auto spec = [](const PackedScene& p) { return traversal_specialization(p.triangles, p.instancing.instances); };
     Material opaque;
     opaque.cull_back_faces = false;
-    for (std::uint32_t id : {gpu::RS_SPEC_TWO_LEVEL, gpu::RS_SPEC_HIT_FILTER, gpu::RS_SPEC_ANALYTIC})
+    for (std::uint32_t id : {gpu::RS_SPEC_TWO_LEVEL, gpu::RS_SPEC_HIT_FILTER, gpu::RS_SPEC_CULL_BACK_FACES, gpu::RS_SPEC_ANALYTIC})
         EXPECT_EQ(spec(QuadTrace(opaque).packed)[id], 0u) << id;
     for (Material::AlphaMode mode : {Material::AlphaMode::mask, Material::AlphaMode::blend}) {
         Material m = opaque;
         m.alpha_mode = mode;
         EXPECT_EQ(spec(QuadTrace(m).packed)[gpu::RS_SPEC_HIT_FILTER], 1u);
+        EXPECT_EQ(spec(QuadTrace(m).packed)[gpu::RS_SPEC_CULL_BACK_FACES], 0u);
     }
     Material culled = opaque;
     culled.cull_back_faces = true;
-    EXPECT_EQ(spec(QuadTrace(culled).packed)[gpu::RS_SPEC_HIT_FILTER], 1u);
+    EXPECT_EQ(spec(QuadTrace(culled).packed)[gpu::RS_SPEC_CULL_BACK_FACES], 1u);
+    EXPECT_EQ(spec(QuadTrace(culled).packed)[gpu::RS_SPEC_HIT_FILTER], 0u) << "culling needs no alpha filter";
 
     const Scene instanced = test::instanced_scene();
     EXPECT_EQ(spec(pack_scene(instanced))[gpu::RS_SPEC_TWO_LEVEL], 1u);
