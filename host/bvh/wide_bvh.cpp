@@ -155,7 +155,10 @@ private:
     void cost_node(std::uint32_t i, bool merge)
     {
         const gpu::BvhNode& n = nodes_[i];
-        Cost c = kUnknown;
+        // Written in place: a Cost assembled on the stack field by field and then copied was reloaded with
+        // 16-byte loads that the narrower stores could not forward to, half of this function's time.
+        Cost& c = cost_[i];
+        c = kUnknown;
         const float a = area(n);
         if (is_leaf(n)) {
             c.begin = n.first;
@@ -186,7 +189,6 @@ private:
             c.one = std::min(leaf, node);
             c.flags = leaf <= node ? kSlotLeaf : 0;
         }
-        cost_[i] = c;
     }
 
     // The top of the tree at `root`, walked by node ranges (an inner node i of subtree [i, end) has its
