@@ -17,8 +17,7 @@ namespace rs {
 void flag_hit_filtered(std::vector<gpu::Triangle>& triangles, const std::vector<gpu::Material>& materials);
 
 // What lib/hit_filter.glsl's hit_exists decides (the alpha modes; the traversal culls back faces itself),
-// for the CPU traversal (SceneBvh::filter). The arrays must
-// outlive the returned function.
+// for the CPU traversal (SceneBvh::filter). The arrays must outlive the returned function.
 HitFilter make_hit_filter(const std::vector<gpu::Triangle>& triangles, const std::vector<gpu::Material>& materials,
                           const std::vector<gpu::TriangleTexcoords>& texcoords, const PackedTextures& textures);
 

@@ -1,9 +1,9 @@
 // The traversal's hook for primitives flagged RS_TRIANGLE_HIT_FILTERED: whether an intersection is a hit,
 // by the material's alpha mode (shared/hit_filter.h; docs/textures.md); back faces are culled before it, by
 // the primitive's own flag (lib/traverse.glsl). Called for every query, closest-hit and any-hit alike, so
-// camera, secondary and shadow rays all see the same surfaces. Alpha is baseColorFactor.a times the baseColorTexture's alpha at level 0 (the traversal has no ray
-// cone; level 0 also keeps minified cut-outs from dissolving), through the texture's TEXCOORD set and
-// KHR_texture_transform.
+// camera, secondary and shadow rays all see the same surfaces. Alpha is baseColorFactor.a times the
+// baseColorTexture's alpha at level 0 (the traversal has no ray cone; level 0 also keeps minified cut-outs
+// from dissolving), through the texture's TEXCOORD set and KHR_texture_transform.
 #ifndef RAYSTACK_LIB_HIT_FILTER_GLSL
 #define RAYSTACK_LIB_HIT_FILTER_GLSL
 
