@@ -87,7 +87,7 @@ GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, Tra
       nodes_(windowed(context, backend == TraceBackend::bvh ? std::span<const gpu::WideBvhNode>(scene.wide_nodes)
                                                             : std::span<const gpu::WideBvhNode>())),
       triangles_(windowed(context, std::span<const gpu::Triangle>(scene.triangles), triangle_usage(backend))),
-      unused_(context, 256, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, Buffer::Memory::device),
+      unused_(context, 256, scene_array_usage, Buffer::Memory::device),
       timer_(context)
 {
     const gpu::FrameParams frame = frame_for(scene);
@@ -112,7 +112,9 @@ GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, Tra
         if (bindings[b] == VK_DESCRIPTOR_TYPE_STORAGE_BUFFER)
             pipeline_->bind_buffer(b, unused_);
     pipeline_->bind_buffer(gpu::RS_BINDING_FRAME, frame_);
-    scene_views_ = std::make_unique<SceneArrayViews>(bind_scene_arrays(context, *pipeline_, windows_, nodes_, triangles_));
+    // The trace kernel reads no materials and emitters (the bench's scenes have no alpha): stand-ins.
+    scene_views_ = std::make_unique<SceneArrayViews>(
+        bind_scene_arrays(context, *pipeline_, windows_, {nodes_, triangles_, unused_, unused_}));
     if (ray_query)
         pipeline_->bind_acceleration_structure(gpu::RS_BINDING_TRACE_TLAS, tlas_->handle());
     set_rays({});

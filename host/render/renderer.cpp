@@ -20,19 +20,20 @@ std::string mib(std::uint64_t bytes)
 }
 
 template <class T>
-Buffer storage_buffer(const VulkanContext& context, const std::vector<T>& values, const char* what)
+Buffer storage_buffer(const VulkanContext& context, const std::vector<T>& values, const char* what,
+                      VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT)
 {
     std::uint64_t bytes = values.size() * sizeof(T);
     if (bytes > context.info().max_storage_buffer_range)
         throw DeviceLimitError(std::string("the scene's ") + what + " need " + mib(bytes) + ", over the device's " +
                                "maxStorageBufferRange of " + mib(context.info().max_storage_buffer_range) + " (" +
                                context.info().name + ")");
-    return make_device_buffer(context, std::as_bytes(std::span(values)), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    return make_device_buffer(context, std::as_bytes(std::span(values)), usage);
 }
 
 // The per-node and per-primitive arrays: plan_storage_windows checked their sizes, and they are bound as
 // windows of at most maxStorageBufferRange each (render/storage_windows.h); the nodes and triangles may be
-// bound as uniform arrays too (scene_array_usage).
+// read as texel arrays too (scene_array_usage), as may the materials and emitters.
 template <class T>
 Buffer windowed_buffer(const VulkanContext& context, const std::vector<T>& values,
                        VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT)
@@ -64,13 +65,13 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
                     Buffer::Memory::device),
       windows_(plan_storage_windows(context, device.nodes.size(),
                                     std::max({scene.triangles.size(), scene.shading.size(), scene.texcoords.size()}),
-                                    window_caps)),
+                                    window_caps, scene.materials.size())),
       nodes_(windowed_buffer(context, device.nodes, scene_array_usage)),
       triangles_(windowed_buffer(context, scene.triangles, scene_array_usage)),
       shading_(windowed_buffer(context, scene.shading)),
-      materials_(storage_buffer(context, scene.materials, "materials")),
+      materials_(storage_buffer(context, scene.materials, "materials", scene_array_usage)),
       lights_(storage_buffer(context, scene.lights, "lights")),
-      emitters_(storage_buffer(context, scene.emitters, "emitters")),
+      emitters_(storage_buffer(context, scene.emitters, "emitters", scene_array_usage)),
       environment_(storage_buffer(context, scene.environment_map.table, "environment map and its sampling tables")),
       texture_records_(storage_buffer(context, bindless_ ? bindless_->records() : scene.textures.records, "texture records")),
       texels_(storage_buffer(context, bindless_ ? no_texels : scene.textures.texels, "textures (RGBA8 texels, docs/textures.md)")),
@@ -95,11 +96,10 @@ Renderer::Renderer(const VulkanContext& context, const PackedScene& scene, const
     if (bindless_)
         pipeline_->bind_sampled_images(bindless_->descriptors());
     pipeline_->bind_buffer(gpu::RS_BINDING_FRAME, frame_buffer_);
-    scene_views_ = std::make_unique<SceneArrayViews>(bind_scene_arrays(context, *pipeline_, windows_, nodes_, triangles_));
+    scene_views_ = std::make_unique<SceneArrayViews>(
+        bind_scene_arrays(context, *pipeline_, windows_, {nodes_, triangles_, materials_, emitters_}));
     bind_storage_windows(*pipeline_, gpu::RS_BINDING_SHADING, shading_, sizeof(gpu::TriangleShading), windows_.primitive_shift);
-    pipeline_->bind_buffer(gpu::RS_BINDING_MATERIALS, materials_);
     pipeline_->bind_buffer(gpu::RS_BINDING_LIGHTS, lights_);
-    pipeline_->bind_buffer(gpu::RS_BINDING_EMITTERS, emitters_);
     pipeline_->bind_buffer(gpu::RS_BINDING_ENVIRONMENT, environment_);
     pipeline_->bind_buffer(gpu::RS_BINDING_TEXTURES, texture_records_);
     pipeline_->bind_buffer(gpu::RS_BINDING_TEXELS, texels_);

@@ -98,7 +98,7 @@ std::vector<std::uint32_t> specialization_with(std::vector<std::uint32_t> traver
 }
 
 StorageWindows plan_storage_windows(const VulkanContext& context, std::uint64_t nodes, std::uint64_t primitives,
-                                    StorageWindowCaps caps)
+                                    StorageWindowCaps caps, std::uint64_t materials)
 {
     const Limits limits = limits_of(context);
     auto capped = [&](std::uint64_t cap) { return cap > 0 ? std::min(cap, limits.range) : limits.range; };
@@ -113,31 +113,39 @@ StorageWindows plan_storage_windows(const VulkanContext& context, std::uint64_t 
     w.texel_arrays = caps.texel_arrays && context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU &&
                      limits.texel_format && nodes > 0 && primitives > 0 &&
                      nodes * gpu::RS_NODE_TEXELS <= limits.texel_elements &&
-                     primitives * gpu::RS_TRIANGLE_TEXELS <= limits.texel_elements;
+                     primitives * gpu::RS_TRIANGLE_TEXELS <= limits.texel_elements &&
+                     materials * gpu::RS_MATERIAL_TEXELS <= limits.texel_elements;
+    static_assert(gpu::RS_EMITTER_TEXELS <= gpu::RS_TRIANGLE_TEXELS, "an emitter per primitive fits where the triangles do");
     return w;
 }
 
 std::vector<VkDescriptorType> scene_descriptor_types(std::uint32_t binding_count)
 {
     std::vector<VkDescriptorType> types(binding_count, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    for (std::uint32_t b : {gpu::RS_BINDING_NODES_TEXELS, gpu::RS_BINDING_TRIANGLES_TEXELS})
+    for (std::uint32_t b : {gpu::RS_BINDING_NODES_TEXELS, gpu::RS_BINDING_TRIANGLES_TEXELS, gpu::RS_BINDING_MATERIALS_TEXELS,
+                            gpu::RS_BINDING_EMITTERS_TEXELS})
         types.at(b) = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     return types;
 }
 
 SceneArrayViews bind_scene_arrays(const VulkanContext& context, ComputePipeline& pipeline, const StorageWindows& windows,
-                                  const Buffer& nodes, const Buffer& triangles)
+                                  const SceneArrays& arrays)
 {
     // The whole arrays, or a stand-in of one texel (never read: the kernel is specialised not to).
     auto view = [&](const Buffer& buffer, std::size_t element_bytes) {
         const VkDeviceSize whole = buffer.size() / element_bytes * element_bytes;
         return BufferView(context, buffer, kTexelFormat, 0, windows.texel_arrays && whole > 0 ? whole : 16);
     };
-    SceneArrayViews views{view(nodes, sizeof(gpu::WideBvhNode)), view(triangles, sizeof(gpu::Triangle))};
+    SceneArrayViews views{view(arrays.nodes, sizeof(gpu::WideBvhNode)), view(arrays.triangles, sizeof(gpu::Triangle)),
+                          view(arrays.materials, sizeof(gpu::Material)), view(arrays.emitters, sizeof(gpu::Emitter))};
     pipeline.bind_texel_buffer(gpu::RS_BINDING_NODES_TEXELS, views.nodes.handle());
     pipeline.bind_texel_buffer(gpu::RS_BINDING_TRIANGLES_TEXELS, views.triangles.handle());
-    bind_storage_windows(pipeline, gpu::RS_BINDING_NODES, nodes, sizeof(gpu::WideBvhNode), windows.node_shift);
-    bind_storage_windows(pipeline, gpu::RS_BINDING_TRIANGLES, triangles, sizeof(gpu::Triangle), windows.primitive_shift);
+    pipeline.bind_texel_buffer(gpu::RS_BINDING_MATERIALS_TEXELS, views.materials.handle());
+    pipeline.bind_texel_buffer(gpu::RS_BINDING_EMITTERS_TEXELS, views.emitters.handle());
+    bind_storage_windows(pipeline, gpu::RS_BINDING_NODES, arrays.nodes, sizeof(gpu::WideBvhNode), windows.node_shift);
+    bind_storage_windows(pipeline, gpu::RS_BINDING_TRIANGLES, arrays.triangles, sizeof(gpu::Triangle), windows.primitive_shift);
+    pipeline.bind_buffer(gpu::RS_BINDING_MATERIALS, arrays.materials);
+    pipeline.bind_buffer(gpu::RS_BINDING_EMITTERS, arrays.emitters);
     return views;
 }
 

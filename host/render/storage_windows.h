@@ -29,8 +29,8 @@ struct StorageWindows {
     std::uint32_t node_shift = 0;      // log2 of the WideBvhNodes per window
     std::uint32_t primitive_shift = 0; // log2 of the primitives per window (Triangle, TriangleShading, TriangleTexcoords)
     bool windowed = false;             // some array spans more than one window
-    // The nodes and triangles are read as uniform texel buffers (shared/storage_windows.h, "Texel arrays"):
-    // a CPU device, and both arrays within maxTexelBufferElements.
+    // The nodes, triangles, materials and emitters are read as uniform texel buffers (shared/storage_windows.h,
+    // "Texel arrays"): a CPU device, and every one of those arrays within maxTexelBufferElements.
     bool texel_arrays = false;
 };
 
@@ -43,8 +43,10 @@ std::vector<std::uint32_t> specialization_with(std::vector<std::uint32_t> traver
 // that is not 0 (tests force small windows so that a small scene spans several). Throws DeviceLimitError
 // (render/renderer.h) naming the array, the scene's size and the limit when an array needs more than
 // RS_STORAGE_WINDOWS windows or is over the device's maxMemoryAllocationSize or device-local memory.
+// `materials` counts only towards the texel arrays' limit (the materials are never windowed); the emitters, at
+// most one per primitive and one texel each, always fit where the triangles do.
 StorageWindows plan_storage_windows(const VulkanContext& context, std::uint64_t nodes, std::uint64_t primitives,
-                                    StorageWindowCaps caps = {});
+                                    StorageWindowCaps caps = {}, std::uint64_t materials = 0);
 
 // Binds a buffer of elements of `element_bytes` (WideBvhNode: windows.node_shift; the primitive arrays:
 // windows.primitive_shift) to the RS_STORAGE_WINDOWS descriptors of `binding`. Windows past the end of
@@ -60,20 +62,29 @@ std::vector<std::uint32_t> storage_window_descriptor_counts(std::uint32_t bindin
 // (the frame's constants included: lib/bindings.glsl says why), but for the texel arrays' uniform texel buffers.
 std::vector<VkDescriptorType> scene_descriptor_types(std::uint32_t binding_count);
 
-// The texel-buffer views of the nodes and triangles; they must outlive the pipeline's use of its descriptors.
+// The arrays that may be read as texels (shared/storage_windows.h, "Texel arrays").
+struct SceneArrays {
+    const Buffer& nodes;
+    const Buffer& triangles;
+    const Buffer& materials;
+    const Buffer& emitters;
+};
+// Their texel-buffer views; they must outlive the pipeline's use of its descriptors.
 struct SceneArrayViews {
     BufferView nodes;
     BufferView triangles;
+    BufferView materials;
+    BufferView emitters;
 };
-// Binds the nodes and triangles: their windows and the texel-array bindings (views of the whole arrays where
-// windows.texel_arrays is set, else a stand-in texel of the same buffers that is never read). The buffers
-// need the uniform-texel usage besides the storage bit (scene_array_usage).
+// Binds the arrays: the storage bindings (the nodes' and triangles' windows) and the texel-array bindings
+// (views of the whole arrays where windows.texel_arrays is set, else a stand-in texel of the same buffers
+// that is never read). The buffers need the uniform-texel usage besides the storage bit (scene_array_usage).
 [[nodiscard]] SceneArrayViews bind_scene_arrays(const VulkanContext& context, ComputePipeline& pipeline,
-                                                const StorageWindows& windows, const Buffer& nodes, const Buffer& triangles);
+                                                const StorageWindows& windows, const SceneArrays& arrays);
 inline constexpr VkBufferUsageFlags scene_array_usage =
     VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
 // The texel-array bindings count against the device's sampled images per shader (Vulkan spec,
 // maxPerStageDescriptorSampledImages), which bindless textures share.
-inline constexpr std::uint32_t scene_texel_descriptors = 2;
+inline constexpr std::uint32_t scene_texel_descriptors = 4;
 
 } // namespace rs

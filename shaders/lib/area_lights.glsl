@@ -20,11 +20,11 @@ uint choose_light_emitter(uint first, uint count, float total, inout vec2 u)
     float below = 0.0;
     uint k = first;
     for (; k + 1u < first + count; ++k) {
-        if (target < below + emitters[k].pmf)
+        if (target < below + load_emitter(k).pmf)
             break;
-        below += emitters[k].pmf;
+        below += load_emitter(k).pmf;
     }
-    float pk = emitters[k].pmf;
+    float pk = load_emitter(k).pmf;
     u.x = clamp((target - below) / pk, 0.0, 0.99999994);
     return k;
 }
@@ -41,7 +41,7 @@ vec3 area_light_term(Light light, vec3 p, vec3 ng, vec3 ns, vec3 v, vec3 kd, vec
         return vec3(0.0);
     float total = 0.0;
     for (uint k = first; k < first + count; ++k)
-        total += emitters[k].pmf;
+        total += load_emitter(k).pmf;
     if (!(total > 0.0))
         return vec3(0.0);
     vec3 origin = offset_ray_origin(p, ng);

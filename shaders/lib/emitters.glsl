@@ -23,7 +23,7 @@ uint find_emitter(float u)
     uint hi = frame.options.z - 1u;
     while (lo < hi) {
         uint mid = (lo + hi) / 2u;
-        if (u < emitters[mid].cdf)
+        if (u < load_emitter(mid).cdf)
             hi = mid;
         else
             lo = mid + 1u;
@@ -60,11 +60,11 @@ void sample_primitive_point(Triangle prim, vec2 u, out vec3 position, out vec3 n
 // A point uniform by area on emitter k; pdf_area includes the probability pmf of choosing k.
 EmitterSample sample_emitter_point(uint k, vec2 u)
 {
-    Emitter e = emitters[k];
+    Emitter e = load_emitter(k);
     Triangle tri = load_triangle(e.primitive);
     EmitterSample s;
     sample_primitive_point(tri, u, s.position, s.normal);
-    Material m = materials[tri.material];
+    Material m = load_material(tri.material);
     s.radiance = m.emission.rgb;
     s.double_sided = (m.flags.x & RS_MATERIAL_DOUBLE_SIDED) != 0u;
     s.pdf_area = e.pmf / e.area;
@@ -79,8 +79,8 @@ EmitterSample sample_emitter_point(uint k, vec2 u)
 EmitterSample sample_emitter(vec2 u)
 {
     uint k = find_emitter(u.x);
-    float below = k > 0u ? emitters[k - 1u].cdf : 0.0;
-    float width = emitters[k].cdf - below;
+    float below = k > 0u ? load_emitter(k - 1u).cdf : 0.0;
+    float width = load_emitter(k).cdf - below;
     float x = width > 0.0 ? min((u.x - below) / width, 0.99999994) : 0.5;
     return sample_emitter_point(k, vec2(max(x, 0.0), u.y));
 }

@@ -16,11 +16,12 @@
 // direction: the ray as traversed.
 bool hit_exists(Triangle tri, uint primitive, vec3 bary, vec3 origin, vec3 direction)
 {
-    uvec4 flags = materials[tri.material].flags;
+    Material m = load_material(tri.material);
+    uvec4 flags = m.flags;
     if ((flags.x & (RS_MATERIAL_ALPHA_MASK | RS_MATERIAL_ALPHA_BLEND)) == 0u)
         return true;
-    float alpha = materials[tri.material].base_color.a;
-    uint t = materials[tri.material].textures.x;
+    float alpha = m.base_color.a;
+    uint t = m.textures.x;
     if (rs_textures && t < uint(texture_records.length()) && (tri.flags & RS_PRIMITIVE_KIND_MASK) == RS_PRIMITIVE_TRIANGLE) {
         TriangleTexcoords tc = load_texcoords(primitive);
         alpha *= sample_texture(t, tc.t0 * bary.x + tc.t1 * bary.y + tc.t2 * bary.z).a;

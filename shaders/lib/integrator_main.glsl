@@ -12,6 +12,7 @@ layout(local_size_x = RS_WORKGROUP_SIZE_X, local_size_y = RS_WORKGROUP_SIZE_Y) i
 
 void main()
 {
+    load_frame();
     uvec2 local = gl_GlobalInvocationID.xy;
     if (local.x >= dispatch.tile.z || local.y >= dispatch.tile.w)
         return;

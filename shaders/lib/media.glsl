@@ -58,7 +58,7 @@ MediumStack medium_crossed(MediumStack st, uint material, bool front_face)
             break;
         }
     }
-    st.absorption = st.depth > 0u ? max(materials[st.material[st.depth - 1u]].volume.rgb, vec3(0.0)) : vec3(0.0);
+    st.absorption = st.depth > 0u ? max(load_material(st.material[st.depth - 1u]).volume.rgb, vec3(0.0)) : vec3(0.0);
     return st;
 }
 

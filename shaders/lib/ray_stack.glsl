@@ -76,7 +76,7 @@ PendingRay pop_ray()
 // The index of refraction a ray travels in: its innermost medium's, 1 (vacuum, air) outside every medium.
 float medium_ior(uvec4 media, uint count)
 {
-    return count == 0u ? 1.0 : materials[media[count - 1u]].transmission.w;
+    return count == 0u ? 1.0 : load_material(media[count - 1u]).transmission.w;
 }
 
 // Entering material m: m becomes the innermost medium; a full stack forgets its outermost one.

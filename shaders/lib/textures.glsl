@@ -126,7 +126,7 @@ vec3 normal_mapped(Surface s, uint index)
 // come back exactly as stored.
 Material material_at(inout Surface s)
 {
-    Material m = materials[s.material];
+    Material m = load_material(s.material);
     if (!rs_textures)
         return m;
     uvec4 t = m.textures;

@@ -15,6 +15,7 @@ layout(std430, set = 0, binding = RS_BINDING_TRACE_HITS) writeonly buffer TraceH
 
 void main()
 {
+    load_frame();
     uint local = gl_GlobalInvocationID.x;
     if (local >= dispatch.tile.y)
         return;

@@ -35,7 +35,9 @@ RS_CONST(uint, RS_BINDING_TEXCOORDS, 12u);   // TriangleTexcoords[] in the leaf 
 RS_CONST(uint, RS_BINDING_INSTANCES, 13u);   // Instance[]: the placements of the two-level BVH (docs/instancing.md)
 RS_CONST(uint, RS_BINDING_NODES_TEXELS, 14u);     // WideBvhNode[] again, as RGBA32UI texels (storage_windows.h)
 RS_CONST(uint, RS_BINDING_TRIANGLES_TEXELS, 15u); // Triangle[] again, as RGBA32UI texels
-RS_CONST(uint, RS_BINDING_COUNT, 16u);
+RS_CONST(uint, RS_BINDING_MATERIALS_TEXELS, 16u); // Material[] again, as RGBA32UI texels
+RS_CONST(uint, RS_BINDING_EMITTERS_TEXELS, 17u);  // Emitter[] again, as RGBA32UI texels
+RS_CONST(uint, RS_BINDING_COUNT, 18u);
 
 // Compute workgroup size of every integrator: 8x8 = 64 invocations, a multiple of lavapipe's 8-wide and
 // NVIDIA's 32-wide subgroups.

@@ -9,12 +9,15 @@
 //
 // Texel arrays: on a CPU device the nodes and triangles are bound a second time, as uniform texel buffers of
 // RGBA32UI texels (RS_NODE_TEXELS per node, RS_TRIANGLE_TEXELS per triangle, the records' own bytes), and
-// the traversal reads them with texelFetch. llvmpipe loads a storage buffer whose address differs between
+// the traversal reads them with texelFetch; so are the materials and emitters, which the integrators read
+// at every hit (lib/bindings.glsl). llvmpipe loads a storage buffer whose address differs between
 // lanes lane by lane, each element a bounds check and a branch (Mesa 22.3; 28 such loops for one 112-byte
 // node), but fetches texels with vector gathers. One view spans the whole array (maxTexelBufferElements:
 // 2^27 on lavapipe), so windowed scenes read texels too. Measured (docs/benchmarks.md, 2026-12-22, second
 // session): 2-3x the incoherent rays/s of a 4M-triangle soup on Mesa 22.3 and 1.4x on Mesa 25, and 1.2-1.3x
-// the path tracer's samples/s on the Cornell box over the uniform buffers these replaced. GPUs keep storage
+// the path tracer's samples/s on the Cornell box over the uniform buffers these replaced; the materials and
+// emitters as texels, with the frame read once per invocation, 1.3-1.5x the path tracer's samples/s on the
+// shared Cornell box again (2026-12-25, second session). GPUs keep storage
 // buffers, which their memory paths serve as they are.
 #ifndef RAYSTACK_SHADERS_SHARED_STORAGE_WINDOWS_H
 #define RAYSTACK_SHADERS_SHARED_STORAGE_WINDOWS_H
@@ -35,11 +38,14 @@ RS_CONST(uint, RS_STORAGE_WINDOWS, 4u);
 RS_CONST(uint, RS_SPEC_WINDOWED, RS_SPEC_COUNT);                   // bool: some array spans several windows
 RS_CONST(uint, RS_SPEC_NODE_WINDOW_SHIFT, RS_SPEC_COUNT + 1u);      // log2 of the WideBvhNodes per window
 RS_CONST(uint, RS_SPEC_PRIMITIVE_WINDOW_SHIFT, RS_SPEC_COUNT + 2u); // log2 of the primitives per window
-RS_CONST(uint, RS_SPEC_TEXEL_ARRAYS, RS_SPEC_COUNT + 3u);           // bool: nodes and triangles read as texel buffers
+RS_CONST(uint, RS_SPEC_TEXEL_ARRAYS, RS_SPEC_COUNT + 3u);           // bool: nodes, triangles, materials and emitters
+                                                                    // read as texel buffers
 RS_CONST(uint, RS_SPEC_WINDOWS_END, RS_SPEC_COUNT + 4u);            // one past the last of these IDs
 // 16-byte texels per record in the texel-buffer reading of the arrays.
 RS_CONST(uint, RS_NODE_TEXELS, 7u);
 RS_CONST(uint, RS_TRIANGLE_TEXELS, 3u);
+RS_CONST(uint, RS_MATERIAL_TEXELS, 15u);
+RS_CONST(uint, RS_EMITTER_TEXELS, 1u);
 
 #ifdef __cplusplus
 static_assert(RS_STORAGE_WINDOWS == 4, "lib/storage_windows.glsl has one branch per window");
@@ -51,6 +57,16 @@ static_assert(offsetof(WideBvhNode, lo_x) == 0 && offsetof(WideBvhNode, hi_x) ==
               offsetof(WideBvhNode, child) == 96);
 static_assert(offsetof(Triangle, v0) == 0 && offsetof(Triangle, material) == 12 && offsetof(Triangle, v1) == 16 &&
               offsetof(Triangle, source) == 28 && offsetof(Triangle, v2) == 32 && offsetof(Triangle, flags) == 44);
+// lib/bindings.glsl's load_material and load_emitter likewise.
+static_assert(sizeof(Material) == 16 * RS_MATERIAL_TEXELS && sizeof(Emitter) == 16 * RS_EMITTER_TEXELS);
+static_assert(offsetof(Material, ambient) == 0 && offsetof(Material, diffuse) == 16 && offsetof(Material, specular) == 32 &&
+              offsetof(Material, emission) == 48 && offsetof(Material, reflection) == 64 &&
+              offsetof(Material, transmission) == 80 && offsetof(Material, base_color) == 96 && offsetof(Material, pbr) == 112 &&
+              offsetof(Material, specular_color) == 128 && offsetof(Material, checker) == 144 &&
+              offsetof(Material, flags) == 160 && offsetof(Material, textures) == 176 && offsetof(Material, volume) == 192 &&
+              offsetof(Material, clearcoat) == 208 && offsetof(Material, clearcoat_textures) == 224);
+static_assert(offsetof(Emitter, primitive) == 0 && offsetof(Emitter, cdf) == 4 && offsetof(Emitter, pmf) == 8 &&
+              offsetof(Emitter, area) == 12);
 } // namespace rs::gpu
 #endif
 #endif
