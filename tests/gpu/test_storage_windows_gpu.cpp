@@ -205,8 +205,8 @@ TEST_F(StorageWindowsGpu, SceneWithinOneWindowIsNotWindowed)
     EXPECT_GT(std::uint64_t(sizeof(gpu::Triangle)) << (w.primitive_shift + 1), context.info().max_storage_buffer_range);
 }
 
-// Texel arrays (shared/storage_windows.h): a CPU device reads the nodes and triangles as uniform texel
-// buffers, windowed or not; GPUs and callers that say no keep the storage buffers.
+// Texel arrays (shared/storage_windows.h): a CPU device reads the nodes, triangles, materials and emitters as
+// uniform texel buffers, windowed or not; GPUs and callers that say no keep the storage buffers.
 TEST_F(StorageWindowsGpu, CpuDevicesReadTexelArrays)
 {
     const bool cpu = context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
@@ -225,6 +225,10 @@ TEST_F(StorageWindowsGpu, CpuDevicesReadTexelArrays)
     if (over <= (std::uint64_t(gpu::RS_STORAGE_WINDOWS) << large.primitive_shift)) { // else no plan of that many exists
         EXPECT_FALSE(plan_storage_windows(context, 100, over).texel_arrays) << over << " triangles";
     }
+    // The materials too, 15 texels each.
+    const std::uint64_t materials = properties.limits.maxTexelBufferElements / gpu::RS_MATERIAL_TEXELS;
+    EXPECT_EQ(plan_storage_windows(context, 100, 1000, {}, materials).texel_arrays, cpu);
+    EXPECT_FALSE(plan_storage_windows(context, 100, 1000, {}, materials + 1).texel_arrays) << materials + 1 << " materials";
 }
 
 // The same kernels but for the loads: the images must be equal.
