@@ -23,6 +23,7 @@ struct BenchOptions {
     std::string mesh;
     std::string rays;
     bool any_hit = false;
+    bool reorder = false;
     std::string out;
     int repeats = 5;
     std::optional<std::uint32_t> device;
@@ -76,11 +77,15 @@ Command add_bench_command(CLI::App& app)
     auto* mesh = sub->add_option("--mesh", o->mesh, "External batch: a mesh file (MSH1, see docs/benchmarks.md)");
     auto* rays = sub->add_option("--rays", o->rays, "External batch: a ray file (RAY1)");
     auto* any = sub->add_flag("--any-hit", o->any_hit, "External batch: any-hit (shadow) queries instead of closest hit");
+    auto* reorder = sub->add_flag("--reorder", o->reorder,
+                                  "External batch: sort the rays by origin on the device before tracing them (timed with them; "
+                                  "pays on incoherent rays in scenes larger than the caches, docs/benchmarks.md)");
     auto* out = sub->add_option("--out", o->out, "External batch: write per ray (t, primitive id) to FILE (HIT1)");
     auto* repeats = sub->add_option("--repeats", o->repeats, "External batch: timed passes (default 5)")->check(CLI::Range(1, 1000));
     mesh->needs(rays);
     rays->needs(mesh);
     any->needs(mesh);
+    reorder->needs(mesh);
     out->needs(mesh);
     repeats->needs(mesh);
     sub->add_option("--device", o->device, "Index of the Vulkan device (see raystack info)");
@@ -97,7 +102,7 @@ Command add_bench_command(CLI::App& app)
             }
             if (!o->out.empty() && !writable_parent(o->out, "--out"))
                 return 1;
-            bench::ExternalBatchOptions e{o->mesh, o->rays, o->any_hit, o->out, o->repeats, o->device, o->validate};
+            bench::ExternalBatchOptions e{o->mesh, o->rays, o->any_hit, o->reorder, o->out, o->repeats, o->device, o->validate};
             return bench::run_external_batch(e, std::cout, std::cerr);
         }
         if (!o->json.empty() && !writable_parent(o->json, "--json"))

@@ -168,6 +168,8 @@ struct BatchFigures {
     std::size_t rays = 0;
     Measurement gpu, cpu, embree1_one, embree1_all, embree8_one, embree8_all;
     bool gpu_skipped = false;
+    Measurement gpu_other_order; // the GPU with the batch's rays in the other RayOrdering
+    Measurement by_origin_gain;  // GPU Mrays/s by origin over as given, median of alternated pairs
     Measurement gpu_rq; // trace_rays_rq.comp, where the device offers ray queries
     bool gpu_rq_measured = false;
 };
@@ -209,7 +211,7 @@ private:
     // Alternates the incoherent batch of `gpu` (and `embree`'s, when both have one) with the kept batch of
     // the generator's smallest scene; records and prints the fall.
     void measure_growth(const BenchScene& scene, const GrowthRole& growth, GpuTracer& gpu, EmbreeTracer* embree,
-                        const std::vector<gpu::TraceRay>& incoherent);
+                        const std::vector<gpu::TraceRay>& incoherent, RayOrdering incoherent_ordering);
     BuildFigures time_builds_against(const BenchScene& scene, const BvhBuildOptions& options, EmbreeTracer* embree) const;
     // The gpu-rq tracer, where the device offers ray queries: none elsewhere, or when a buffer is over a
     // device limit (said and recorded).
@@ -235,6 +237,7 @@ private:
         std::unique_ptr<GpuTracer> gpu;
         std::unique_ptr<EmbreeTracer> embree;
         std::vector<gpu::TraceRay> incoherent;
+        RayOrdering ordering; // the incoherent batch's on this scene
     };
     std::map<std::string, GrowthBase> growth_base_; // by generator: its smallest scene's tracers and batch
     std::vector<std::string> growth_lines_;         // for the summary
@@ -491,6 +494,11 @@ void Suite::bench_scene(const BenchScene& scene, const GrowthRole& growth)
         report_.add(with({{"kind", "trace"}, {"tracer", "raystack-gpu"}, {"status", "skipped-over-limit"}, {"note", gpu_skip}}));
     }
     std::unique_ptr<GpuTracer> gpu_rq = make_ray_query_tracer(traced, with);
+    // Rays from everywhere in every direction are what the reordering is for, in scenes larger than the
+    // caches (bench/ray_order.h); the others start at the camera or at primary hits in 8x8 pixel tiles, which
+    // is already an order by origin.
+    if (gpu)
+        batches[1].ordering = incoherent_ordering_for(gpu->scene_bytes());
 
     out_ << "  rays   Mrays/s          " << pad("gpu", 24) << (context_->ray_query_enabled() ? pad("gpu-rq", 24) : "")
          << pad("cpu " + std::to_string(threads_) + " thr", 24);
@@ -498,7 +506,7 @@ void Suite::bench_scene(const BenchScene& scene, const GrowthRole& growth)
         out_ << pad("embree1 1 thr", 24) << pad("embree1 " + std::to_string(threads_) + " thr", 24) << pad("embree8 1 thr", 24)
              << pad("embree8 " + std::to_string(threads_) + " thr", 24) << "gpu/embree1  gpu/embree8";
     out_ << "\n";
-    std::vector<std::string> agreement_lines, profile_lines;
+    std::vector<std::string> agreement_lines, profile_lines, order_lines;
     std::unique_ptr<EmbreeTracer> robust_embree; // built when first needed
     for (const RayBatch& batch : batches) {
         BatchFigures f;
@@ -516,13 +524,30 @@ void Suite::bench_scene(const BenchScene& scene, const GrowthRole& growth)
         std::vector<gpu::TraceHit> gpu_hits;
         if (gpu) {
             gpu->set_rays(batch.rays);
-            gpu->trace(batch.any_hit); // warm-up: first-use costs stay out of the figures
-            f.gpu = measure_rate(plan_.trace_repeats, mrays, [&] { return gpu->trace(batch.any_hit); });
+            // Both orders, alternated (the warm-up runs keep first-use costs out of the figures).
+            const PairedRates r = measure_alternated(
+                plan_.trace_repeats, mrays, [&] { return gpu->trace(batch.any_hit, RayOrdering::by_origin); }, mrays,
+                [&] { return gpu->trace(batch.any_hit, RayOrdering::as_given); });
+            f.gpu = batch.ordering == RayOrdering::by_origin ? r.a : r.b;
+            f.gpu_other_order = batch.ordering == RayOrdering::by_origin ? r.b : r.a;
+            f.by_origin_gain = r.ratio;
+            if (batch.ordering == RayOrdering::by_origin) // the hits read back are of the batch's own order
+                gpu->trace(batch.any_hit, batch.ordering);
             gpu_hits = gpu->hits();
-            json j = what;
-            j.update({{"tracer", "raystack-gpu"}, {"threads", 0},
-                      {"texel_arrays", gpu->storage_windows().texel_arrays}}); // render/storage_windows.h
-            report_.add(j, f.gpu);
+            for (const RayOrdering o : {RayOrdering::by_origin, RayOrdering::as_given}) {
+                json j = what;
+                j.update({{"tracer", "raystack-gpu"}, {"threads", 0}, {"ordering", ordering_name(o)},
+                          {"batch_ordering", o == batch.ordering}, // the figure in the table and the ratios
+                          {"texel_arrays", gpu->storage_windows().texel_arrays}}); // render/storage_windows.h
+                report_.add(j, o == batch.ordering ? f.gpu : f.gpu_other_order);
+            }
+            report_.add(with({{"kind", "ratio"}, {"what", "Mrays/s raystack-gpu by origin/as given"}, {"rays", batch.name},
+                              {"value", f.by_origin_gain.median}}),
+                        f.by_origin_gain);
+            order_lines.push_back(batch.name + ": by origin " + format_measurement(r.a) + ", as given " +
+                                  format_measurement(r.b) + " Mrays/s, " + format_measurement(f.by_origin_gain) +
+                                  "x (median of " + std::to_string(r.ratio.repeats) + " alternated pairs); the table has " +
+                                  ordering_name(batch.ordering));
         } else {
             f.gpu_skipped = true;
         }
@@ -658,17 +683,20 @@ void Suite::bench_scene(const BenchScene& scene, const GrowthRole& growth)
     }
     for (const std::string& line : profile_lines)
         out_ << "  work   " << line << "\n";
+    for (const std::string& line : order_lines)
+        out_ << "  order  " << line << "\n";
     for (const std::string& line : agreement_lines)
         out_ << "  check  " << line << "\n";
     summaries_.push_back(summary);
     if (growth.largest && gpu)
-        measure_growth(scene, growth, *gpu, embree.get(), batches[1].rays);
+        measure_growth(scene, growth, *gpu, embree.get(), batches[1].rays, batches[1].ordering);
     if (growth.smallest && gpu)
-        growth_base_[growth.generator] = GrowthBase{scene.name, std::move(gpu), std::move(embree), std::move(batches[1].rays)};
+        growth_base_[growth.generator] =
+            GrowthBase{scene.name, std::move(gpu), std::move(embree), std::move(batches[1].rays), batches[1].ordering};
 }
 
 void Suite::measure_growth(const BenchScene& scene, const GrowthRole& growth, GpuTracer& gpu, EmbreeTracer* embree,
-                           const std::vector<gpu::TraceRay>& incoherent)
+                           const std::vector<gpu::TraceRay>& incoherent, RayOrdering incoherent_ordering)
 {
     const auto base = growth_base_.find(growth.generator);
     if (base == growth_base_.end())
@@ -678,37 +706,46 @@ void Suite::measure_growth(const BenchScene& scene, const GrowthRole& growth, Gp
     // back to back, so that the machine's speed changing between the two scenes' turns in the suite (which
     // are minutes apart) does not enter it; an odd number of pairs, so that the median is one pair's.
     const int pairs = 2 * plan_.trace_repeats + 1;
+    const double small_mrays = double(small.incoherent.size()) * 1e-6, large_mrays = double(incoherent.size()) * 1e-6;
     auto alternate = [&](const std::function<double()>& trace_small, const std::function<double()>& trace_large) {
-        const double small_mrays = double(small.incoherent.size()) * 1e-6, large_mrays = double(incoherent.size()) * 1e-6;
-        trace_small(); // warm-up
-        trace_large();
-        std::vector<double> small_rates, large_rates, falls;
-        for (int p = 0; p < pairs; ++p) {
-            const double s = small_mrays / std::max(trace_small(), 1e-12);
-            const double l = large_mrays / std::max(trace_large(), 1e-12);
-            small_rates.push_back(s);
-            large_rates.push_back(l);
-            falls.push_back(s / l);
-        }
-        return std::array<Measurement, 3>{summarise(small_rates), summarise(large_rates), summarise(falls)};
+        const PairedRates r = measure_alternated(pairs, small_mrays, trace_small, large_mrays, trace_large);
+        return std::array<Measurement, 3>{r.a, r.b, r.ratio};
     };
     small.gpu->set_rays(small.incoherent);
     gpu.set_rays(incoherent);
-    const auto figures = alternate([&] { return small.gpu->trace(false); }, [&] { return gpu.trace(false); });
+    // Each scene's batch in the order the bench traces it (incoherent_ordering_for, by its size), and, where
+    // that is by origin for either, both as given beside it.
+    const auto figures = alternate([&] { return small.gpu->trace(false, small.ordering); },
+                                   [&] { return gpu.trace(false, incoherent_ordering); });
+    auto orders = [](RayOrdering from, RayOrdering to) {
+        return from == to ? std::string(ordering_name(to)) : std::string(ordering_name(from)) + " -> " + ordering_name(to);
+    };
     std::string line = small.scene + " -> " + scene.name + ": raystack-gpu " + fixed(figures[0].median, 2) + " -> " +
-                       fixed(figures[1].median, 2) + " Mrays/s, falls by " + format_measurement(figures[2]);
-    auto record = [&](const char* tracer, unsigned threads, const std::array<Measurement, 3>& f) {
+                       fixed(figures[1].median, 2) + " Mrays/s " + orders(small.ordering, incoherent_ordering) +
+                       ", falls by " + format_measurement(figures[2]);
+    auto record = [&](const char* tracer, unsigned threads, const std::array<Measurement, 3>& f, json extra) {
         json j{{"scene", scene.name}, {"triangles", scene.triangle_count()}, {"kind", "growth"}, {"rays", "incoherent"},
                {"from_scene", small.scene}, {"tracer", tracer}, {"threads", threads}, {"unit", "x"},
                {"from_median", f[0].median}, {"to_median", f[1].median}};
+        j.update(extra);
         report_.add(j, f[2]);
     };
-    record("raystack-gpu", 0, figures);
+    record("raystack-gpu", 0, figures,
+           {{"from_ordering", ordering_name(small.ordering)}, {"ordering", ordering_name(incoherent_ordering)}, {"batch_ordering", true}});
+    if (small.ordering != RayOrdering::as_given || incoherent_ordering != RayOrdering::as_given) {
+        const auto as_given = alternate([&] { return small.gpu->trace(false, RayOrdering::as_given); },
+                                        [&] { return gpu.trace(false, RayOrdering::as_given); });
+        record("raystack-gpu", 0, as_given,
+               {{"from_ordering", ordering_name(RayOrdering::as_given)}, {"ordering", ordering_name(RayOrdering::as_given)},
+                {"batch_ordering", false}});
+        line += " (as given " + fixed(as_given[0].median, 2) + " -> " + fixed(as_given[1].median, 2) + ", falls by " +
+                format_measurement(as_given[2]) + ")";
+    }
     if (embree && small.embree) {
         std::vector<gpu::TraceHit> hits;
         const auto peer = alternate([&] { return small.embree->trace(small.incoherent, false, EmbreeApi::single, threads_, hits); },
                                     [&] { return embree->trace(incoherent, false, EmbreeApi::single, threads_, hits); });
-        record("embree1", threads_, peer);
+        record("embree1", threads_, peer, json::object());
         line += "; embree1 " + std::to_string(threads_) + " thr falls by " + format_measurement(peer[2]);
     }
     out_ << "  growth " << line << ", median of " << pairs << " alternated pairs\n";

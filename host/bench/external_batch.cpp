@@ -23,9 +23,10 @@ int run_external_batch(const ExternalBatchOptions& options, std::ostream& out, s
         VulkanContext context({options.validate, options.device});
         GpuTracer tracer(context, scene);
         tracer.set_rays(rays);
-        tracer.trace(options.any_hit); // warm-up
-        const Measurement rate =
-            measure_rate(options.repeats, double(rays.size()) * 1e-6, [&] { return tracer.trace(options.any_hit); });
+        const RayOrdering ordering = options.reorder ? RayOrdering::by_origin : RayOrdering::as_given;
+        tracer.trace(options.any_hit, ordering); // warm-up
+        const Measurement rate = measure_rate(options.repeats, double(rays.size()) * 1e-6,
+                                              [&] { return tracer.trace(options.any_hit, ordering); });
         const std::vector<gpu::TraceHit> hits = tracer.hits();
         std::size_t hit_count = 0;
         double distance_sum = 0.0;
@@ -39,9 +40,10 @@ int run_external_batch(const ExternalBatchOptions& options, std::ostream& out, s
 
         char line[512];
         std::snprintf(line, sizeof(line),
-                      "%zu rays (%s) against %zu triangles on %s: %.3f Mrays/s (median of %d, %.3f..%.3f)%s\n"
+                      "%zu rays (%s, %s) against %zu triangles on %s: %.3f Mrays/s (median of %d, %.3f..%.3f)%s\n"
                       "hits: %zu\nsum of hit distances: %.9g%s\nBVH build: %.3f s\n",
-                      rays.size(), options.any_hit ? "any hit" : "closest hit", mesh.triangles.size(),
+                      rays.size(), options.any_hit ? "any hit" : "closest hit",
+                      options.reorder ? "reordered by origin on the device, timed" : "as given", mesh.triangles.size(),
                       context.info().name.c_str(), rate.median, rate.repeats, rate.min, rate.max,
                       rate.spread_too_wide() ? " (spread too wide to trust)" : "", hit_count, distance_sum,
                       options.any_hit ? " (any hit: each blocked ray counts its tfar)" : "", build_seconds);

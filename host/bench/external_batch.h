@@ -1,4 +1,4 @@
-// `raystack bench --mesh FILE --rays FILE [--any-hit] [--out FILE]`: traces a batch given from outside
+// `raystack bench --mesh FILE --rays FILE [--any-hit] [--reorder] [--out FILE]`: traces a batch given from outside
 // (batch_files.h) on the GPU kernel, so that raystack and another tracer can be compared on bit-identical
 // input. Prints Mrays/s (median of repeats), the hit count and the sum of hit distances.
 #pragma once
@@ -14,6 +14,7 @@ struct ExternalBatchOptions {
     std::filesystem::path mesh;
     std::filesystem::path rays;
     bool any_hit = false;
+    bool reorder = false;      // trace the rays sorted by origin on the GPU, the sort timed (bench/ray_order.h)
     std::filesystem::path out; // empty: no hit file
     int repeats = 5;
     std::optional<std::uint32_t> device;

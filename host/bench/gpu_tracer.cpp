@@ -88,6 +88,7 @@ GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, Tra
                                                             : std::span<const gpu::WideBvhNode>())),
       triangles_(windowed(context, std::span<const gpu::Triangle>(scene.triangles), triangle_usage(backend))),
       unused_(context, 256, scene_array_usage, Buffer::Memory::device),
+      order_(context, scene.bvh.nodes.front().bounds_min, scene.bvh.nodes.front().bounds_max),
       timer_(context)
 {
     const gpu::FrameParams frame = frame_for(scene);
@@ -132,16 +133,21 @@ void GpuTracer::set_rays(std::span<const gpu::TraceRay> rays)
                                      Buffer::Memory::device);
     pipeline_->bind_buffer(gpu::RS_BINDING_TRACE_RAYS, *rays_);
     pipeline_->bind_buffer(gpu::RS_BINDING_TRACE_HITS, *hits_);
+    order_.set_rays(*rays_, rays.size());
+    pipeline_->bind_buffer(gpu::RS_BINDING_TRACE_ORDER, order_.order());
+    pipeline_->bind_buffer(gpu::RS_BINDING_TRACE_SORTED, order_.sorted());
     ray_count_ = rays.size();
 }
 
-double GpuTracer::trace(bool any_hit)
+double GpuTracer::trace(bool any_hit, RayOrdering ordering)
 {
+    const bool reorder = ordering == RayOrdering::by_origin;
     double seconds = 0.0;
     for (std::size_t first = 0; first < ray_count_; first += rays_per_submission) {
         gpu::DispatchParams params{};
         const std::uint32_t count = std::uint32_t(std::min<std::size_t>(rays_per_submission, ray_count_ - first));
-        params.tile = glm::uvec4(std::uint32_t(first), count, any_hit ? gpu::RS_TRACE_ANY : gpu::RS_TRACE_CLOSEST, 0u);
+        params.tile = glm::uvec4(std::uint32_t(first), count, any_hit ? gpu::RS_TRACE_ANY : gpu::RS_TRACE_CLOSEST,
+                                 reorder ? gpu::RS_TRACE_REORDERED : gpu::RS_TRACE_AS_GIVEN);
         const auto start = std::chrono::steady_clock::now();
         context_.submit_and_wait([&](VkCommandBuffer cmd) {
             // Each pass overwrites the hits; the previous pass (and any readback) must be done with them.
@@ -151,6 +157,9 @@ double GpuTracer::trace(bool any_hit)
             vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &barrier, 0, nullptr, 0, nullptr);
             timer_.record_start(cmd);
+            // The whole batch is sorted before its first slots are traced.
+            if (reorder && first == 0)
+                order_.record(cmd);
             pipeline_->record_bind(cmd, &params);
             vkCmdDispatch(cmd, (count + gpu::RS_TRACE_WORKGROUP_SIZE - 1) / gpu::RS_TRACE_WORKGROUP_SIZE, 1, 1);
             timer_.record_stop(cmd);

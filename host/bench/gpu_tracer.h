@@ -11,6 +11,7 @@
 #include <span>
 #include <vector>
 
+#include "bench/ray_order.h"
 #include "bench/traced_scene.h"
 #include "gpu/acceleration_structure.h"
 #include "gpu/buffer.h"
@@ -41,9 +42,10 @@ public:
 
     // Replaces the ray batch (one upload; every trace() after it reuses it).
     void set_rays(std::span<const gpu::TraceRay> rays);
-    // Traces the batch once and returns the GPU seconds (timestamps) the dispatches took; where the queue
-    // has no timestamps, the wall-clock seconds of the submissions.
-    double trace(bool any_hit);
+    // Traces the batch once and returns the GPU seconds (timestamps) the dispatches took, the reordering's
+    // included; where the queue has no timestamps, the wall-clock seconds of the submissions. Either order
+    // gives every ray the same hit, at the ray's own index.
+    double trace(bool any_hit, RayOrdering ordering = RayOrdering::as_given);
     std::vector<gpu::TraceHit> hits() const; // of the last trace()
     std::size_t ray_count() const { return ray_count_; }
 
@@ -69,6 +71,7 @@ private:
     std::unique_ptr<Buffer> hits_;
     std::unique_ptr<SceneArrayViews> scene_views_; // the texel arrays' views (render/storage_windows.h)
     std::unique_ptr<ComputePipeline> pipeline_;
+    RayOrder order_;
     GpuTimer timer_;
     std::size_t ray_count_ = 0;
     std::uint64_t scene_bytes_ = 0;

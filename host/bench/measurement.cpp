@@ -31,6 +31,20 @@ Measurement measure_rate(int repeats, double work, const std::function<double()>
     return summarise(rates);
 }
 
+PairedRates measure_alternated(int pairs, double work_a, const std::function<double()>& run_a, double work_b,
+                               const std::function<double()>& run_b)
+{
+    run_a();
+    run_b();
+    std::vector<double> a, b, ratio;
+    for (int p = 0; p < pairs; ++p) {
+        a.push_back(work_a / std::max(run_a(), 1e-12));
+        b.push_back(work_b / std::max(run_b(), 1e-12));
+        ratio.push_back(a.back() / b.back());
+    }
+    return {summarise(a), summarise(b), summarise(ratio)};
+}
+
 bool another_pair(int done, int repeats, double spent_seconds, double budget_seconds)
 {
     const int most = (3 * repeats) | 1;

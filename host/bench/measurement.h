@@ -22,6 +22,15 @@ Measurement summarise(std::vector<double> values);
 // A rate (work / seconds) from each of `repeats` runs of `run`, which returns the seconds it took.
 Measurement measure_rate(int repeats, double work, const std::function<double()>& run);
 
+// Two things timed alternately, one of each per pair after one warm-up run of each, so that the machine's
+// speed changing during the measurement falls on both alike: their rates (work / seconds of each run) and
+// the median over the pairs of rate a / rate b, not a ratio of medians.
+struct PairedRates {
+    Measurement a, b, ratio;
+};
+PairedRates measure_alternated(int pairs, double work_a, const std::function<double()>& run_a, double work_b,
+                               const std::function<double()>& run_b);
+
 // Whether a paired measurement (two things timed alternately, one of each per pair) runs another pair after
 // `done`: at least `repeats` pairs; then more while they have taken under `budget_seconds`, up to three times
 // `repeats`; and always an odd number in the end, so that a median is one pair's.

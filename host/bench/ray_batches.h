@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "bench/bench_scenes.h"
+#include "bench/ray_order.h"
 #include "shared/trace_layout.h"
 
 namespace rs::bench {
@@ -23,6 +24,8 @@ struct RayBatch {
     std::string name; // primary, incoherent, diffuse, shadow
     bool any_hit = false;
     std::vector<gpu::TraceRay> rays;
+    // How the GPU takes them for the bench's figure; the other order is measured beside it.
+    RayOrdering ordering = RayOrdering::as_given;
 };
 
 std::vector<gpu::TraceRay> primary_rays(const Camera& camera, std::uint32_t width, std::uint32_t height);

@@ -12,6 +12,8 @@ layout(local_size_x = RS_TRACE_WORKGROUP_SIZE) in;
 
 layout(std430, set = 0, binding = RS_BINDING_TRACE_RAYS) readonly buffer TraceRayBlock { TraceRay trace_rays[]; };
 layout(std430, set = 0, binding = RS_BINDING_TRACE_HITS) writeonly buffer TraceHitBlock { TraceHit trace_hits[]; };
+layout(std430, set = 0, binding = RS_BINDING_TRACE_ORDER) readonly buffer TraceOrderBlock { uint trace_order[]; };
+layout(std430, set = 0, binding = RS_BINDING_TRACE_SORTED) readonly buffer TraceSortedBlock { TraceRay trace_sorted[]; };
 
 void main()
 {
@@ -19,8 +21,16 @@ void main()
     uint local = gl_GlobalInvocationID.x;
     if (local >= dispatch.tile.y)
         return;
-    uint index = dispatch.tile.x + local;
-    TraceRay ray = trace_rays[index];
+    uint slot = dispatch.tile.x + local;
+    // Uniform over the dispatch, like the query below. The hit goes to the ray's own index either way.
+    uint index = slot;
+    TraceRay ray;
+    if (dispatch.tile.w == RS_TRACE_REORDERED) {
+        index = trace_order[slot];
+        ray = trace_sorted[slot];
+    } else {
+        ray = trace_rays[slot];
+    }
     TraceHit result;
     result.t = 1.0 / 0.0;
     result.primitive = RS_TRACE_MISS;

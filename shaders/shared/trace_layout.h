@@ -15,15 +15,21 @@ namespace rs::gpu {
 // After the integrators' bindings, so that a binding added there moves these along.
 RS_CONST(uint, RS_BINDING_TRACE_RAYS, RS_BINDING_COUNT);       // TraceRay[]
 RS_CONST(uint, RS_BINDING_TRACE_HITS, RS_BINDING_COUNT + 1u);  // TraceHit[], one per ray
-RS_CONST(uint, RS_TRACE_BINDING_COUNT, RS_BINDING_COUNT + 2u);
+RS_CONST(uint, RS_BINDING_TRACE_ORDER, RS_BINDING_COUNT + 2u); // uint[] per slot: a ray index (shared/ray_order.h)
+RS_CONST(uint, RS_BINDING_TRACE_SORTED, RS_BINDING_COUNT + 3u); // TraceRay[] per slot: that ray
+RS_CONST(uint, RS_TRACE_BINDING_COUNT, RS_BINDING_COUNT + 4u);
 
 // One invocation per ray; 64 is a multiple of lavapipe's 8-wide and NVIDIA's 32-wide subgroups.
 RS_CONST(uint, RS_TRACE_WORKGROUP_SIZE, 64u);
 
 // The trace kernel's push constants are the integrators' DispatchParams, read as:
-//   tile.x: index of the first ray of this dispatch, tile.y: rays in this dispatch, tile.z: RS_TRACE_*.
+//   tile.x: index of the first slot of this dispatch, tile.y: slots in this dispatch, tile.z: RS_TRACE_*,
+//   tile.w: RS_TRACE_AS_GIVEN (slot i traces ray i) or RS_TRACE_REORDERED (slot i traces sorted[i], which is
+//   ray order[i]).
 RS_CONST(uint, RS_TRACE_CLOSEST, 0u); // nearest hit in (t_min, t_max)
 RS_CONST(uint, RS_TRACE_ANY, 1u);     // any hit in (t_min, t_max): shadow rays
+RS_CONST(uint, RS_TRACE_AS_GIVEN, 0u);
+RS_CONST(uint, RS_TRACE_REORDERED, 1u);
 
 // A ray, 32 bytes: the External ray batch format's per-ray record (origin, direction, tnear, tfar) in
 // std430-friendly order. The direction need not be unit length; t is in units of its length.

@@ -4,7 +4,10 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -104,6 +107,28 @@ TEST(BenchCli, ExternalBatchPrintsHitsAndDistancesAndWritesThem)
     EXPECT_NE(any.out.find("hits: 0\n"), std::string::npos) << any.out;
 }
 
+// --reorder traces the same batch sorted by origin on the device: every ray's record in the hit file is the
+// one it gets as given, byte for byte, at its own place.
+TEST(BenchCli, ExternalBatchReorderedWritesTheSameHits)
+{
+    const fs::path dir = test::scratch_dir();
+    write_quad_batch(dir / "quad.msh", dir / "down.ray", std::numeric_limits<float>::infinity());
+    std::string hits[2];
+    for (bool reorder : {false, true}) {
+        std::vector<std::string> args = {"bench", "--mesh", (dir / "quad.msh").string(), "--rays", (dir / "down.ray").string(),
+                                         "--out", (dir / "hits.hit").string(), "--repeats", "1", "--validate"};
+        if (reorder)
+            args.push_back("--reorder");
+        auto r = run_raystack(args);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        EXPECT_NE(r.out.find(reorder ? "reordered by origin" : "as given"), std::string::npos) << r.out;
+        EXPECT_NE(r.out.find("hits: 36\n"), std::string::npos) << r.out;
+        hits[reorder] = read_file(dir / "hits.hit");
+    }
+    ASSERT_EQ(hits[0].size(), 8u + 100 * 8);
+    EXPECT_EQ(hits[0], hits[1]);
+}
+
 TEST(BenchCli, BadBatchFilesGiveOneErrorLine)
 {
     const fs::path dir = test::scratch_dir();
@@ -138,7 +163,7 @@ TEST(BenchCli, SmokeSuiteWritesOneRecordPerMeasurement)
         EXPECT_NE(r.out.find(text), std::string::npos) << text << " missing from\n" << r.out;
     const nlohmann::json doc = nlohmann::json::parse(read_file(dir / "bench.json"));
     EXPECT_FALSE(doc["context"]["device"].get<std::string>().empty());
-    int builds = 0, traces = 0, agreements = 0, build_ratios = 0;
+    int builds = 0, traces = 0, agreements = 0, build_ratios = 0, gpu_figures = 0, gpu_traces = 0, order_ratios = 0;
     std::map<std::string, double> build_rate; // "tracer scene threads" -> median Mtriangles/s
     std::map<std::string, int> build_repeats;
     auto build_key = [](const std::string& tracer, const nlohmann::json& rec) {
@@ -178,6 +203,15 @@ TEST(BenchCli, SmokeSuiteWritesOneRecordPerMeasurement)
         }
         builds += kind == "build";
         traces += kind == "trace";
+        // The GPU traces each batch in both orders; the table's figure is the batch's own (bench/ray_order.h).
+        if (kind == "trace" && rec["tracer"] == "raystack-gpu" && rec.value("batch_ordering", false)) {
+            ++gpu_figures;
+            // The smoke scenes are far under bench::reorder_from_scene_bytes.
+            EXPECT_EQ(rec["ordering"], "as given") << rec.dump();
+        }
+        if (kind == "trace" && rec["tracer"] == "raystack-gpu" && rec.contains("ordering"))
+            ++gpu_traces;
+        order_ratios += kind == "ratio" && rec["what"] == "Mrays/s raystack-gpu by origin/as given";
         if (kind == "agreement") {
             ++agreements;
             // The bench exits non-zero when a check fails; here the figures themselves are checked.
@@ -193,6 +227,9 @@ TEST(BenchCli, SmokeSuiteWritesOneRecordPerMeasurement)
     }
     EXPECT_GE(traces, 3 * 4 * 2);
     EXPECT_GE(agreements, 3 * 4);
+    EXPECT_EQ(gpu_figures, 3 * 4);
+    EXPECT_EQ(gpu_traces, 2 * gpu_figures);
+    EXPECT_EQ(order_ratios, gpu_figures);
 }
 
 // Growth from the smallest generated size to the largest: the two scenes' incoherent batches alternate, and
@@ -207,10 +244,14 @@ TEST(BenchCli, GrowthAlternatesTheSmallestAndLargestScenes)
     EXPECT_NE(r.out.find("sphere-2k -> sphere-8k: raystack-gpu"), std::string::npos) << r.out;
     const nlohmann::json doc = nlohmann::json::parse(read_file(dir / "growth.json"));
     int growth = 0;
+    std::set<std::string> orderings;
     for (const nlohmann::json& rec : doc["records"]) {
         if (rec["kind"] != "growth")
             continue;
         ++growth;
+        if (rec["tracer"] == "raystack-gpu")
+            orderings.insert(rec["from_ordering"].get<std::string>() + " -> " + rec["ordering"].get<std::string>() +
+                             (rec["batch_ordering"].get<bool>() ? " (the batches')" : ""));
         EXPECT_EQ(rec["from_scene"], "sphere-2k") << rec.dump();
         EXPECT_EQ(rec["scene"], "sphere-8k") << rec.dump();
         EXPECT_EQ(rec["repeats"].get<int>() % 2, 1) << rec.dump();
@@ -220,6 +261,9 @@ TEST(BenchCli, GrowthAlternatesTheSmallestAndLargestScenes)
         EXPECT_GE(rec["max"].get<double>(), of_medians * (1.0 - 1e-9)) << rec.dump();
     }
     EXPECT_GE(growth, 1) << r.out;
+    // Scenes this small are cached whatever the order: the incoherent batches are traced as given
+    // (bench::incoherent_ordering_for), so there is no other fall to measure beside it.
+    EXPECT_EQ(orderings, (std::set<std::string>{"as given -> as given (the batches')"})) << r.out;
 }
 
 // The smoke suite's bvh record for the sphere with `option value` (null after a failure).

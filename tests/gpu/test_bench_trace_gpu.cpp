@@ -11,8 +11,10 @@
 // equal-distance hits on the neighbouring triangle of a shared edge (ties). Every other ray must give the
 // same primitive and distance.
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <ostream>
+#include <span>
 
 #include <gtest/gtest.h>
 
@@ -21,6 +23,7 @@
 #include "bench/cpu_tracer.h"
 #include "bench/gpu_tracer.h"
 #include "bench/ray_batches.h"
+#include "bench/ray_order.h"
 #include "bench/traced_scene.h"
 #include "bvh/bvh_traversal.h"
 #include "gpu/vk_check.h"
@@ -56,14 +59,15 @@ protected:
     void TearDown() override { EXPECT_EQ(context.validation_messages(), 0u) << "Vulkan validation messages"; }
 
     // Traces `rays` on the GPU and on the CPU and expects them to agree (edge cases aside).
-    void expect_agreement(const BenchScene& scene, const std::vector<gpu::TraceRay>& rays, bool any_hit)
+    void expect_agreement(const BenchScene& scene, const std::vector<gpu::TraceRay>& rays, bool any_hit,
+                          RayOrdering ordering = RayOrdering::as_given)
     {
         ASSERT_FALSE(rays.empty());
         const TracedScene traced = prepare_scene(scene.positions, {});
         GpuTracer tracer(context, traced, GetParam());
         EXPECT_EQ(tracer.backend(), GetParam());
         tracer.set_rays(rays);
-        EXPECT_GT(tracer.trace(any_hit), 0.0);
+        EXPECT_GT(tracer.trace(any_hit, ordering), 0.0);
         const Agreement a = test::agreement_with_cpu(traced, scene.positions, rays, tracer.hits(), any_hit);
         EXPECT_EQ(a.other, 0u) << a.summary();
         EXPECT_EQ(a.ends, 0u) << a.summary();
@@ -145,6 +149,87 @@ TEST_P(BenchTraceGpu, DiffuseAndShadowRaysMatchTheCpuTraversal)
     expect_agreement(scene, diffuse_rays(primary, hits, scene.positions, 5), false);
     // Bounces between the boxes and the ground; the light is above the city, so some points are in shadow.
     expect_agreement(scene, shadow_rays(primary, hits, scene.positions, scene.light), true);
+}
+
+// Rays traced in their origins' Morton order (bench/ray_order.h) give every ray the hit it gets as given, at
+// its own index, bit for bit: closest and any hit, with origins inside and outside the scene's bounds, in a
+// batch over one submission (GpuTracer::rays_per_submission), so that the later submissions read the order
+// the first one wrote.
+TEST_P(BenchTraceGpu, RaysReorderedByOriginGetTheHitsTheyGetAsGiven)
+{
+    const BenchScene scene = generate_scene(Generator::random_triangles, 3000, 11);
+    Bounds wide = scene.bounds();
+    wide.min -= scene.bounds().extent();
+    wide.max += scene.bounds().extent();
+    std::vector<gpu::TraceRay> rays = incoherent_rays(scene.bounds(), 4000, 11);
+    const std::vector<gpu::TraceRay> outside = incoherent_rays(wide, 1000, 12);
+    rays.insert(rays.end(), outside.begin(), outside.end());
+    expect_agreement(scene, rays, false, RayOrdering::by_origin);
+
+    const TracedScene traced = prepare_scene(scene.positions, {});
+    GpuTracer tracer(context, traced, GetParam());
+    std::vector<gpu::TraceRay> many;
+    while (many.size() <= GpuTracer::rays_per_submission)
+        many.insert(many.end(), rays.begin(), rays.end());
+    for (const std::vector<gpu::TraceRay>* batch : {&rays, &many}) {
+        tracer.set_rays(*batch);
+        for (bool any_hit : {false, true}) {
+            tracer.trace(any_hit, RayOrdering::as_given);
+            const std::vector<gpu::TraceHit> as_given = tracer.hits();
+            tracer.trace(any_hit, RayOrdering::by_origin);
+            const std::vector<gpu::TraceHit> by_origin = tracer.hits();
+            ASSERT_EQ(by_origin.size(), batch->size());
+            std::size_t hits = 0, differ = 0;
+            for (std::size_t i = 0; i < batch->size(); ++i) {
+                differ += by_origin[i].primitive != as_given[i].primitive || by_origin[i].t != as_given[i].t;
+                hits += as_given[i].primitive != gpu::RS_TRACE_MISS;
+            }
+            EXPECT_EQ(differ, 0u) << batch->size() << " rays, " << (any_hit ? "any hit" : "closest hit");
+            EXPECT_GT(hits, batch->size() / 10) << "too few hits to compare";
+        }
+    }
+}
+
+// The three passes alone: the order they leave is a permutation of the rays whose cells, computed on the CPU
+// by the same function, never decrease along it, with each slot's copy of its ray beside it; for batches of one ray, of one workgroup and a bit, and of
+// many cells per scan invocation, with origins outside the grid and not finite.
+TEST(RayOrderPasses, LeaveAPermutationOfTheRaysInTheirCellsOrder)
+{
+    VulkanContext context{ContextOptions{true, std::nullopt}};
+    const glm::vec3 lo(-2.0f, 0.0f, 1.0f), hi(3.0f, 1.0f, 1.0f); // flat along z
+    RayOrder order(context, lo, hi);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (std::size_t count : {std::size_t(1), std::size_t(gpu::RS_ORDER_WORKGROUP_SIZE + 3), std::size_t(70000)}) {
+        Bounds box;
+        box.extend(lo - glm::vec3(1.0f));
+        box.extend(hi + glm::vec3(1.0f));
+        std::vector<gpu::TraceRay> rays = incoherent_rays(box, count, count);
+        if (count > 1)
+            rays[count / 2].origin = glm::vec3(nan, 0.5f, kInf);
+        const Buffer buffer = make_device_buffer(context, std::as_bytes(std::span(rays)), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+        order.set_rays(buffer, rays.size());
+        EXPECT_EQ(order.params().counts.y, RayOrder::bits_for(count));
+        for (int pass = 0; pass < 2; ++pass) { // the second over the first's cells and slots
+            context.submit_and_wait([&](VkCommandBuffer cmd) { order.record(cmd); });
+            std::vector<std::uint32_t> slots(count);
+            download(context, order.order(), std::as_writable_bytes(std::span(slots)));
+            std::vector<gpu::TraceRay> sorted(count);
+            download(context, order.sorted(), std::as_writable_bytes(std::span(sorted)));
+            std::vector<bool> taken(count, false);
+            std::uint32_t previous_cell = 0;
+            for (std::size_t s = 0; s < count; ++s) {
+                ASSERT_LT(slots[s], count) << "slot " << s;
+                ASSERT_FALSE(taken[slots[s]]) << "ray " << slots[s] << " twice";
+                taken[slots[s]] = true;
+                ASSERT_EQ(std::memcmp(&sorted[s], &rays[slots[s]], sizeof(gpu::TraceRay)), 0) << "slot " << s << ": not a copy of its ray";
+                const std::uint32_t cell = gpu::ray_order_cell(rays[slots[s]].origin, order.params());
+                ASSERT_LT(cell, order.params().counts.z);
+                ASSERT_GE(cell, previous_cell) << "slot " << s << " of " << count;
+                previous_cell = cell;
+            }
+        }
+    }
+    EXPECT_EQ(context.validation_messages(), 0u) << "Vulkan validation messages";
 }
 
 // The traversal's two loop shapes (lib/traverse.glsl: a node or a leaf per turn, or inner nodes in a loop
