@@ -4,8 +4,8 @@
 // cells before it (an exclusive prefix sum), its first slot. One workgroup: invocation i owns the i-th
 // run of counts.z / 256 cells, sums it, the workgroup scans the 256 sums in shared memory (Hillis and
 // Steele's doubling scan, "Data parallel algorithms", CACM 1986), and each invocation writes its run's
-// prefixes from its run's offset. The cells are about as many as the rays, so this pass reads and writes
-// each cell twice while the other two touch each ray once.
+// prefixes from its run's offset. The cells are about as many as the rays (RayOrder::bits_for), so this
+// pass, on one workgroup, reads each cell twice and writes it once while the other two touch each ray once.
 
 #include "lib/ray_order_bindings.glsl"
 

@@ -1,18 +1,19 @@
 // Reordering a ray batch by where its rays start, before the trace kernel walks it (shaders/ray_order_*.comp,
-// host/bench/ray_order.h). Rays with random origins and directions (the bench's incoherent and diffuse
-// batches, a wavefront's secondary rays) visit nodes and triangles all over the tree; in a scene larger than
-// the caches every visit then misses. Traced in the Morton order of their origins' cells, rays that follow one
-// another start near one another and share the subtrees around their origins while they are still cached:
-// the ray sorting of Pharr et al., "Rendering complex scenes with memory-coherent ray tracing" (SIGGRAPH
-// 1997), in the hashed form of Garanzha and Loop, "Fast ray sorting and breadth-first packet traversal for
-// GPU ray tracing" (Eurographics 2010), here a counting sort over a grid of the scene's bounds: count the
-// rays per cell, each ray keeping its rank among its cell's rays; scan the counts into first slots; copy
-// each ray to its cell's first slot plus its rank, with its index beside it. The trace kernel then reads the
-// copies in order and writes each hit at its ray's index: read through the indices instead, the rays of a
-// batch larger than the caches would cost a memory access each (on lavapipe, city-10k 0.85x by origin). One atomic per ray: on a CPU device every atomic is a
-// locked instruction that stalls its core, and two per ray (counting, then taking slots) cost more than
-// the rest of the passes. Rays within one cell keep no particular order (the ranks come from atomics);
-// each ray's result does not depend on it.
+// host/bench/ray_order.h). Rays with random origins and directions (the bench's incoherent batch, a
+// wavefront's secondary rays) visit nodes and triangles all over the tree; in a scene larger than the caches
+// every visit then misses. Traced in the Morton order of their origins' cells, rays that follow one another
+// start near one another and share the subtrees around their origins while these are still cached: the ray
+// sorting of Pharr et al., "Rendering complex scenes with memory-coherent ray tracing" (SIGGRAPH 1997), in
+// the hashed form of Garanzha and Loop, "Fast ray sorting and breadth-first packet traversal for GPU ray
+// tracing" (Eurographics 2010), here a counting sort over a grid of the scene's bounds:
+//   1. count the rays per cell, each ray keeping its cell and its rank among the cell's rays;
+//   2. scan the counts into each cell's first slot;
+//   3. copy each ray to its cell's first slot plus its rank, its index beside it.
+// The trace kernel then reads the copies in order and writes each hit at its ray's index. Read through the
+// indices instead, the rays of a batch larger than the caches cost a memory access each (city-10k on
+// lavapipe: 0.85x). One atomic per ray, in pass 1: on a CPU device every atomic is a locked instruction that
+// stalls its core, and a second per ray (taking slots in pass 3) cost more than the rest of the passes. Rays
+// within one cell keep no particular order (the ranks come from atomics); no ray's result depends on it.
 // Valid C++ and GLSL like shared/layout.h.
 #ifndef RAYSTACK_SHADERS_SHARED_RAY_ORDER_H
 #define RAYSTACK_SHADERS_SHARED_RAY_ORDER_H
