@@ -80,11 +80,11 @@ void RayOrder::set_rays(const Buffer& rays, std::size_t count)
     ranks_ = std::make_unique<Buffer>(context_, std::max<VkDeviceSize>(count, 1) * 2 * sizeof(std::uint32_t),
                                       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, Buffer::Memory::device);
     for (ComputePipeline* pass : {&count_, &scan_, &scatter_}) {
-        pass->bind_buffer(gpu::RS_ORDER_BINDING_RANKS, *ranks_);
-        pass->bind_buffer(gpu::RS_ORDER_BINDING_SORTED, *sorted_);
         pass->bind_buffer(gpu::RS_ORDER_BINDING_RAYS, rays);
         pass->bind_buffer(gpu::RS_ORDER_BINDING_CELLS, *cells_);
         pass->bind_buffer(gpu::RS_ORDER_BINDING_ORDER, *order_);
+        pass->bind_buffer(gpu::RS_ORDER_BINDING_RANKS, *ranks_);
+        pass->bind_buffer(gpu::RS_ORDER_BINDING_SORTED, *sorted_);
     }
 }
 

@@ -1,6 +1,7 @@
 // Reorders a ray batch on the GPU by the Morton cells of its origins, so that the trace kernel walks rays
 // that start near one another one after another (shared/ray_order.h has the why and the sources): three
-// small dispatches (count and rank, scan, scatter) that the caller records in front of its trace, inside its timing.
+// small dispatches (count and rank, scan, scatter) that the caller records in front of its trace, inside its
+// timing.
 #pragma once
 
 #include <cstddef>
