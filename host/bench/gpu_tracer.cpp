@@ -88,7 +88,8 @@ GpuTracer::GpuTracer(const VulkanContext& context, const TracedScene& scene, Tra
                                                             : std::span<const gpu::WideBvhNode>())),
       triangles_(windowed(context, std::span<const gpu::Triangle>(scene.triangles), triangle_usage(backend))),
       unused_(context, 256, scene_array_usage, Buffer::Memory::device),
-      order_(context, scene.bvh.nodes.front().bounds_min, scene.bvh.nodes.front().bounds_max),
+      grid_min_(scene.bvh.nodes.front().bounds_min),
+      grid_max_(scene.bvh.nodes.front().bounds_max),
       timer_(context)
 {
     const gpu::FrameParams frame = frame_for(scene);
@@ -133,15 +134,24 @@ void GpuTracer::set_rays(std::span<const gpu::TraceRay> rays)
                                      Buffer::Memory::device);
     pipeline_->bind_buffer(gpu::RS_BINDING_TRACE_RAYS, *rays_);
     pipeline_->bind_buffer(gpu::RS_BINDING_TRACE_HITS, *hits_);
-    order_.set_rays(*rays_, rays.size());
-    pipeline_->bind_buffer(gpu::RS_BINDING_TRACE_ORDER, order_.order());
-    pipeline_->bind_buffer(gpu::RS_BINDING_TRACE_SORTED, order_.sorted());
+    // Read only by a trace by origin, which binds the sort's buffers first.
+    pipeline_->bind_buffer(gpu::RS_BINDING_TRACE_ORDER, unused_);
+    pipeline_->bind_buffer(gpu::RS_BINDING_TRACE_SORTED, unused_);
+    order_has_batch_ = false;
     ray_count_ = rays.size();
 }
 
 double GpuTracer::trace(bool any_hit, RayOrdering ordering)
 {
     const bool reorder = ordering == RayOrdering::by_origin;
+    if (reorder && !order_has_batch_) {
+        if (!order_)
+            order_ = std::make_unique<RayOrder>(context_, grid_min_, grid_max_);
+        order_->set_rays(*rays_, ray_count_);
+        pipeline_->bind_buffer(gpu::RS_BINDING_TRACE_ORDER, order_->order());
+        pipeline_->bind_buffer(gpu::RS_BINDING_TRACE_SORTED, order_->sorted());
+        order_has_batch_ = true;
+    }
     double seconds = 0.0;
     for (std::size_t first = 0; first < ray_count_; first += rays_per_submission) {
         gpu::DispatchParams params{};
@@ -159,7 +169,7 @@ double GpuTracer::trace(bool any_hit, RayOrdering ordering)
             timer_.record_start(cmd);
             // The whole batch is sorted before its first slots are traced.
             if (reorder && first == 0)
-                order_.record(cmd);
+                order_->record(cmd);
             pipeline_->record_bind(cmd, &params);
             vkCmdDispatch(cmd, (count + gpu::RS_TRACE_WORKGROUP_SIZE - 1) / gpu::RS_TRACE_WORKGROUP_SIZE, 1, 1);
             timer_.record_stop(cmd);

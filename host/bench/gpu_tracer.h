@@ -71,7 +71,11 @@ private:
     std::unique_ptr<Buffer> hits_;
     std::unique_ptr<SceneArrayViews> scene_views_; // the texel arrays' views (render/storage_windows.h)
     std::unique_ptr<ComputePipeline> pipeline_;
-    RayOrder order_;
+    // Made, and given the batch, at the batch's first trace by origin: a batch traced as given costs no
+    // sort pipelines and none of the sort's buffers (a copy of the rays among them).
+    glm::vec3 grid_min_, grid_max_; // the scene's bounds, which the sort's cells divide
+    std::unique_ptr<RayOrder> order_;
+    bool order_has_batch_ = false;
     GpuTimer timer_;
     std::size_t ray_count_ = 0;
     std::uint64_t scene_bytes_ = 0;
