@@ -20,6 +20,7 @@ struct BenchOptions {
     std::string mitsuba; // a Python that imports mitsuba: the path tracer's peer
     std::optional<float> traversal_cost; // --traversal-cost: the builder's SAH traversal cost instead of its default
     std::optional<float> wide_node_cost; // --wide-node-cost: the 4-wide collapse's cost of a node visit instead of its default
+    std::string export_dir; // --export DIR: the suite's scenes and batches as external batch files
     std::string mesh;
     std::string rays;
     bool any_hit = false;
@@ -88,6 +89,10 @@ Command add_bench_command(CLI::App& app)
     reorder->needs(mesh);
     out->needs(mesh);
     repeats->needs(mesh);
+    auto* export_dir = sub->add_option("--export", o->export_dir,
+                    "Write the suite's scenes and ray batches (the same --quick, --sizes, --scene) to DIR as external batch "
+                    "files (SCENE.msh, SCENE-BATCH.ray), with the command that traces each, instead of measuring");
+    export_dir->excludes(mesh);
     sub->add_option("--device", o->device, "Index of the Vulkan device (see raystack info)");
     sub->add_flag("--validate", o->validate, "Enable the Vulkan validation layers");
     sub->footer("The external batch prints Mrays/s, the hit count and the sum of hit distances; the suite prints a "
@@ -104,6 +109,11 @@ Command add_bench_command(CLI::App& app)
                 return 1;
             bench::ExternalBatchOptions e{o->mesh, o->rays, o->any_hit, o->reorder, o->out, o->repeats, o->device, o->validate};
             return bench::run_external_batch(e, std::cout, std::cerr);
+        }
+        if (!o->export_dir.empty() && (!o->json.empty() || !o->only.empty() || !o->mitsuba.empty())) {
+            std::cerr << "raystack: error: --export writes the suite's scenes and batches without measuring; --json, --only "
+                         "and --mitsuba are for a measuring run\n";
+            return 2;
         }
         if (!o->json.empty() && !writable_parent(o->json, "--json"))
             return 1;
@@ -157,6 +167,10 @@ Command add_bench_command(CLI::App& app)
         if (!o->json.empty())
             command << " --json " << o->json;
         s.command = command.str();
+        if (!o->export_dir.empty()) {
+            s.export_dir = o->export_dir;
+            return bench::export_suite(s, std::cout, std::cerr);
+        }
         return bench::run_suite(s, std::cout, std::cerr);
     }};
 }

@@ -232,4 +232,15 @@ std::vector<gpu::TraceHit> read_hit_file(const fs::path& path)
     return hits;
 }
 
+HitTotals hit_totals(std::span<const gpu::TraceHit> hits)
+{
+    HitTotals totals;
+    for (const gpu::TraceHit& h : hits)
+        if (h.primitive != gpu::RS_TRACE_MISS) {
+            ++totals.hits;
+            totals.distance_sum += h.t;
+        }
+    return totals;
+}
+
 } // namespace rs::bench

@@ -42,4 +42,12 @@ void write_ray_file(const std::filesystem::path& path, std::span<const gpu::Trac
 void write_hit_file(const std::filesystem::path& path, std::span<const gpu::TraceHit> hits);
 std::vector<gpu::TraceHit> read_hit_file(const std::filesystem::path& path);
 
+// What the external batch prints of its hits: how many rays hit, and the sum of their distances in ray order
+// (double precision; an any-hit query's blocked ray counts its tfar), the bench's JSON the same.
+struct HitTotals {
+    std::size_t hits = 0;
+    double distance_sum = 0.0;
+};
+HitTotals hit_totals(std::span<const gpu::TraceHit> hits);
+
 } // namespace rs::bench

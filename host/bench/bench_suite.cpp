@@ -13,6 +13,7 @@
 
 #include "bench/agreement.h"
 #include "bench/bench_report.h"
+#include "bench/batch_files.h"
 #include "bench/bench_scenes.h"
 #include "bench/cpu_tracer.h"
 #include "bench/embree_tracer.h"
@@ -192,17 +193,48 @@ struct SceneSummary {
     std::vector<BatchFigures> batches;
 };
 
+// The suite size's plan, with the generated scenes' sizes replaced by --sizes: ascending, so that each
+// generator's smallest scene, which growth is measured from, comes first.
+Plan plan_with_sizes(const SuiteOptions& options)
+{
+    Plan plan = plan_for(options.size);
+    if (!options.sizes.empty())
+        plan.generated_sizes = options.sizes;
+    std::sort(plan.generated_sizes.begin(), plan.generated_sizes.end());
+    plan.generated_sizes.erase(std::unique(plan.generated_sizes.begin(), plan.generated_sizes.end()), plan.generated_sizes.end());
+    return plan;
+}
+
+// The costs the renderer would build a scene with (bvh_options_for), unless the command line sets them.
+BvhBuildOptions suite_costs(const SuiteOptions& options, std::size_t triangles)
+{
+    BvhBuildOptions costs = bvh_options_for(triangles);
+    if (options.traversal_cost)
+        costs.traversal_cost = *options.traversal_cost;
+    if (options.wide_node_cost)
+        costs.wide_node_cost = *options.wide_node_cost;
+    return costs;
+}
+
+// A scene's four ray batches. Secondary rays start where the CPU traversal of `traced` finds the primary
+// hits, so the batches do not depend on the device (nor, the tree being the same for any thread count, on
+// the threads).
+std::vector<RayBatch> suite_batches(const BenchScene& scene, const TracedScene& traced, const Plan& plan, unsigned threads)
+{
+    std::vector<RayBatch> batches;
+    batches.push_back({"primary", false, primary_rays(scene.camera, plan.width, plan.height)});
+    batches.push_back({"incoherent", false, incoherent_rays(scene.bounds(), std::size_t(plan.width) * plan.height, kSeed)});
+    const std::vector<gpu::TraceHit> primary_hits = trace_on_cpu(traced, batches[0].rays, false, threads);
+    batches.push_back({"diffuse", false, diffuse_rays(batches[0].rays, primary_hits, scene.positions, kSeed)});
+    batches.push_back({"shadow", true, shadow_rays(batches[0].rays, primary_hits, scene.positions, scene.light)});
+    return batches;
+}
+
 class Suite {
 public:
     Suite(const SuiteOptions& options, std::ostream& out, std::ostream& log)
-        : options_(options), plan_(plan_for(options.size)), out_(out), log_(log), threads_(hardware_threads())
+        : options_(options), plan_(plan_with_sizes(options)), out_(out), log_(log), threads_(hardware_threads())
     {
-        if (!options.sizes.empty())
-            plan_.generated_sizes = options.sizes;
-        // Ascending, so that each generator's smallest scene, which growth is measured from, comes first.
-        std::sort(plan_.generated_sizes.begin(), plan_.generated_sizes.end());
-        plan_.generated_sizes.erase(std::unique(plan_.generated_sizes.begin(), plan_.generated_sizes.end()),
-                                    plan_.generated_sizes.end());
     }
     int run();
 
@@ -362,12 +394,7 @@ void Suite::bench_scene(const BenchScene& scene, const GrowthRole& growth)
     SceneSummary summary{name, triangles};
 
     // BVH build: a fresh build per repeat, 1 thread and all threads (time_builds_against).
-    // The costs the renderer would build this scene with (bvh_options_for), unless the command line sets them.
-    BvhBuildOptions costs = bvh_options_for(triangles);
-    if (options_.traversal_cost)
-        costs.traversal_cost = *options_.traversal_cost;
-    if (options_.wide_node_cost)
-        costs.wide_node_cost = *options_.wide_node_cost;
+    const BvhBuildOptions costs = suite_costs(options_, triangles);
     BvhBuildOptions one_thread = costs;
     one_thread.threads = 1;
     BvhBuildOptions all_threads = costs;
@@ -475,14 +502,7 @@ void Suite::bench_scene(const BenchScene& scene, const GrowthRole& growth)
         return;
     }
 
-    // Ray batches; secondary rays start where the CPU traversal finds the primary hits, so the batches do not
-    // depend on the device.
-    std::vector<RayBatch> batches;
-    batches.push_back({"primary", false, primary_rays(scene.camera, plan_.width, plan_.height)});
-    batches.push_back({"incoherent", false, incoherent_rays(scene.bounds(), std::size_t(plan_.width) * plan_.height, kSeed)});
-    const std::vector<gpu::TraceHit> primary_hits = trace_on_cpu(traced, batches[0].rays, false, threads_);
-    batches.push_back({"diffuse", false, diffuse_rays(batches[0].rays, primary_hits, scene.positions, kSeed)});
-    batches.push_back({"shadow", true, shadow_rays(batches[0].rays, primary_hits, scene.positions, scene.light)});
+    std::vector<RayBatch> batches = suite_batches(scene, traced, plan_, threads_);
 
     std::unique_ptr<GpuTracer> gpu;
     std::string gpu_skip;
@@ -534,6 +554,10 @@ void Suite::bench_scene(const BenchScene& scene, const GrowthRole& growth)
             if (batch.ordering == RayOrdering::by_origin) // the hits read back are of the batch's own order
                 gpu->trace(batch.any_hit, batch.ordering);
             gpu_hits = gpu->hits();
+            // What the external batch mode prints for the same files (--export), to compare with it.
+            const HitTotals totals = hit_totals(gpu_hits);
+            report_.add(with({{"kind", "hits"}, {"tracer", "raystack-gpu"}, {"rays", batch.name}, {"ray_count", batch.rays.size()},
+                              {"hits", totals.hits}, {"distance_sum", totals.distance_sum}}));
             for (const RayOrdering o : {RayOrdering::by_origin, RayOrdering::as_given}) {
                 json j = what;
                 j.update({{"tracer", "raystack-gpu"}, {"threads", 0}, {"ordering", ordering_name(o)},
@@ -838,6 +862,55 @@ int run_suite(const SuiteOptions& options, std::ostream& out, std::ostream& log)
     try {
         Suite suite(options, out, log);
         return suite.run();
+    } catch (const std::exception& e) {
+        log << "raystack: error: " << e.what() << "\n";
+        return 1;
+    }
+}
+
+int export_suite(const SuiteOptions& options, std::ostream& out, std::ostream& log)
+{
+    try {
+        std::error_code e;
+        fs::create_directories(options.export_dir, e);
+        if (!fs::is_directory(options.export_dir, e))
+            throw BatchFileError(options.export_dir.string() + ": cannot create this directory for --export");
+        const Plan plan = plan_with_sizes(options);
+        const unsigned threads = hardware_threads();
+        for (const SceneSource& source : scene_sources(plan, options.size, log)) {
+            if (!selected(source.name, options.scenes))
+                continue;
+            BenchScene scene;
+            try {
+                scene = source.make();
+            } catch (const SceneError& error) {
+                log << "raystack bench: " << source.name << " left out: " << error.what() << "\n";
+                continue;
+            }
+            BvhBuildOptions costs = suite_costs(options, scene.triangle_count());
+            costs.threads = int(threads);
+            const TracedScene traced = prepare_scene(scene.positions, costs);
+            // The order the suite's table takes each batch in (bench_scene), for the command printed.
+            const std::uint64_t trace_bytes =
+                traced.wide_nodes.size() * sizeof(gpu::WideBvhNode) + traced.triangles.size() * sizeof(gpu::Triangle);
+            auto ordering = [&](const RayBatch& batch) {
+                return batch.name == "incoherent" ? incoherent_ordering_for(trace_bytes) : RayOrdering::as_given;
+            };
+            MeshFile mesh;
+            mesh.vertices = scene.positions;
+            for (std::uint32_t t = 0; t < scene.triangle_count(); ++t)
+                mesh.triangles.emplace_back(3 * t, 3 * t + 1, 3 * t + 2);
+            const fs::path mesh_path = options.export_dir / (scene.name + ".msh");
+            write_mesh_file(mesh_path, mesh);
+            for (const RayBatch& batch : suite_batches(scene, traced, plan, threads)) {
+                const fs::path rays_path = options.export_dir / (scene.name + "-" + batch.name + ".ray");
+                write_ray_file(rays_path, batch.rays);
+                out << "raystack bench --mesh " << mesh_path.string() << " --rays " << rays_path.string()
+                    << (batch.any_hit ? " --any-hit" : "") << (ordering(batch) == RayOrdering::by_origin ? " --reorder" : "")
+                    << "\n";
+            }
+        }
+        return 0;
     } catch (const std::exception& e) {
         log << "raystack: error: " << e.what() << "\n";
         return 1;

@@ -35,11 +35,18 @@ struct SuiteOptions {
     std::string mitsuba_python;       // --mitsuba: a Python that imports mitsuba (path_bench.h)
     std::optional<float> traversal_cost; // the builds' SAH traversal cost (--traversal-cost; else bvh_options_for's)
     std::optional<float> wide_node_cost; // the 4-wide collapse's node cost (--wide-node-cost; else bvh_options_for's)
+    std::filesystem::path export_dir;    // --export: write the scenes and batches there instead of measuring
 };
 
 // Prints the table on `out` and progress on `log`. Returns the exit code: 0, or 1 after a one-line
 // "raystack: error: ..." on `log` (no device, an unwritable JSON file, or a correctness check that failed:
 // the GPU kernel disagreeing with the CPU traversal, or agreement with Embree under 99.99%).
 int run_suite(const SuiteOptions& options, std::ostream& out, std::ostream& log);
+
+// `raystack bench --export DIR`: the suite's scenes (the same selection: size, --sizes, --scene) and their ray
+// batches, exactly as the suite traces them, written to DIR as the external batch mode's files:
+// SCENE.msh and SCENE-BATCH.ray (docs/benchmarks.md), with one line per batch on `out` giving the
+// command that traces it. No device is needed. Returns 0, or 1 after one "raystack: error: ..." line.
+int export_suite(const SuiteOptions& options, std::ostream& out, std::ostream& log);
 
 } // namespace rs::bench

@@ -28,13 +28,7 @@ int run_external_batch(const ExternalBatchOptions& options, std::ostream& out, s
         const Measurement rate = measure_rate(options.repeats, double(rays.size()) * 1e-6,
                                               [&] { return tracer.trace(options.any_hit, ordering); });
         const std::vector<gpu::TraceHit> hits = tracer.hits();
-        std::size_t hit_count = 0;
-        double distance_sum = 0.0;
-        for (const gpu::TraceHit& h : hits)
-            if (h.primitive != gpu::RS_TRACE_MISS) {
-                ++hit_count;
-                distance_sum += h.t;
-            }
+        const HitTotals totals = hit_totals(hits);
         if (!options.out.empty())
             write_hit_file(options.out, hits);
 
@@ -45,7 +39,7 @@ int run_external_batch(const ExternalBatchOptions& options, std::ostream& out, s
                       rays.size(), options.any_hit ? "any hit" : "closest hit",
                       options.reorder ? "reordered by origin on the device, timed" : "as given", mesh.triangles.size(),
                       context.info().name.c_str(), rate.median, rate.repeats, rate.min, rate.max,
-                      rate.spread_too_wide() ? " (spread too wide to trust)" : "", hit_count, distance_sum,
+                      rate.spread_too_wide() ? " (spread too wide to trust)" : "", totals.hits, totals.distance_sum,
                       options.any_hit ? " (any hit: each blocked ray counts its tfar)" : "", build_seconds);
         out << line;
         if (context.validating() && context.validation_messages() > 0) {

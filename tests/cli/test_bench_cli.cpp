@@ -232,6 +232,63 @@ TEST(BenchCli, SmokeSuiteWritesOneRecordPerMeasurement)
     EXPECT_EQ(order_ratios, gpu_figures);
 }
 
+// --export writes the suite's own scenes and batches: traced from those files by the external batch mode,
+// every batch gets the hit count and distance sum that the suite's GPU kernel recorded for it in the same
+// selection: a ray or triangle left out, added or moved would change the count or the sum.
+TEST(BenchCli, ExportWritesTheBatchesTheSuiteTraces)
+{
+    const fs::path dir = test::scratch_dir();
+    const std::vector<std::string> selection = {"--smoke", "--scene", "city", "--scene", "cornell-box"};
+    std::vector<std::string> measure = {"bench", "--only", "trace", "--json", (dir / "suite.json").string()};
+    measure.insert(measure.end(), selection.begin(), selection.end());
+    auto suite = run_raystack(measure);
+    ASSERT_EQ(suite.exit_code, 0) << suite.err << suite.out;
+    std::vector<std::string> exporting = {"bench", "--export", (dir / "batches").string()};
+    exporting.insert(exporting.end(), selection.begin(), selection.end());
+    auto exported = run_raystack(exporting);
+    ASSERT_EQ(exported.exit_code, 0) << exported.err;
+    EXPECT_EQ(line_count(exported.out), 8) << exported.out; // two scenes, four batches each
+
+    const nlohmann::json doc = nlohmann::json::parse(read_file(dir / "suite.json"));
+    std::set<std::string> checked;
+    for (const nlohmann::json& rec : doc["records"]) {
+        if (rec["kind"] != "hits")
+            continue;
+        const std::string scene = rec["scene"], batch = rec["rays"];
+        const fs::path mesh = dir / "batches" / (scene + ".msh"), rays = dir / "batches" / (scene + "-" + batch + ".ray");
+        std::vector<std::string> args = {"bench", "--mesh", mesh.string(), "--rays", rays.string(), "--repeats", "1"};
+        if (batch == "shadow")
+            args.push_back("--any-hit");
+        std::string command = "raystack bench --mesh " + mesh.string() + " --rays " + rays.string();
+        EXPECT_NE(exported.out.find(command + (batch == "shadow" ? " --any-hit\n" : "\n")), std::string::npos)
+            << command << "\n" << exported.out;
+        auto r = run_raystack(args);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const std::size_t at_hits = r.out.find("hits: "), at_sum = r.out.find("sum of hit distances: ");
+        ASSERT_TRUE(at_hits != std::string::npos && at_sum != std::string::npos) << r.out;
+        EXPECT_EQ(std::stoull(r.out.substr(at_hits + 6)), rec["hits"].get<std::uint64_t>()) << scene << " " << batch;
+        const double sum = std::stod(r.out.substr(at_sum + 22)), recorded = rec["distance_sum"].get<double>();
+        EXPECT_NEAR(sum, recorded, 1e-8 * std::max(1.0, recorded)) << scene << " " << batch; // printed to 9 digits
+        checked.insert(scene + " " + batch);
+    }
+    EXPECT_EQ(checked.size(), 8u) << suite.out;
+}
+
+TEST(BenchCli, ExportRefusesMeasuringOptionsAndUnwritablePlaces)
+{
+    const fs::path dir = test::scratch_dir();
+    auto json = run_raystack({"bench", "--smoke", "--export", (dir / "b").string(), "--json", (dir / "b.json").string()});
+    EXPECT_EQ(json.exit_code, 2) << json.err;
+    EXPECT_NE(json.err.find("--export"), std::string::npos) << json.err;
+    EXPECT_EQ(line_count(json.err), 1) << json.err;
+    std::ofstream(dir / "file") << "not a directory";
+    auto place = run_raystack({"bench", "--smoke", "--scene", "cornell-box", "--export", (dir / "file" / "b").string()});
+    EXPECT_EQ(place.exit_code, 1) << place.err;
+    EXPECT_NE(place.err.find((dir / "file" / "b").string()), std::string::npos) << place.err;
+    EXPECT_EQ(line_count(place.err), 1) << place.err;
+    EXPECT_FALSE(fs::exists(dir / "b")) << "nothing written";
+}
+
 // Growth from the smallest generated size to the largest: the two scenes' incoherent batches alternate, and
 // the recorded fall is the median of the pairs' rate ratios, which brackets the ratio of the two median
 // rates (some pair is at most, and some at least, both medians' ratio, for an odd number of pairs).
