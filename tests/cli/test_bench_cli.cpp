@@ -129,6 +129,21 @@ TEST(BenchCli, ExternalBatchReorderedWritesTheSameHits)
     EXPECT_EQ(hits[0], hits[1]);
 }
 
+// An empty ray file is a valid batch: its hit file has a count of 0, and nothing is timed.
+TEST(BenchCli, EmptyBatchWritesAnEmptyHitFile)
+{
+    const fs::path dir = test::scratch_dir();
+    write_quad_batch(dir / "quad.msh", dir / "down.ray", 1.0f);
+    { std::ofstream(dir / "none.ray", std::ios::binary) << std::string("RAY1\0\0\0\0", 8); }
+    auto r = run_raystack({"bench", "--mesh", (dir / "quad.msh").string(), "--rays", (dir / "none.ray").string(), "--out",
+                           (dir / "none.hit").string()});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("0 rays (closest hit, as given) against 2 triangles"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("no rays, nothing to time"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("hits: 0\n"), std::string::npos) << r.out;
+    EXPECT_EQ(read_file(dir / "none.hit"), std::string("HIT1\0\0\0\0", 8));
+}
+
 TEST(BenchCli, BadBatchFilesGiveOneErrorLine)
 {
     const fs::path dir = test::scratch_dir();
