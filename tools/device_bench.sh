@@ -11,9 +11,9 @@
 #                                  render checked against the reference, `bench --quick` (traversal, then the
 #                                  path tracer) with its JSON; the logs and JSON go to $OUT
 #
-# The device call (its `command` field), with `carry: [".device"]` and a timeout that leaves time to rerun:
+# The device call (its `command` field), with `carry: [".device"]` and timeout_s 540:
 #   tools/device_bench.sh run
-# Each step has a time limit of its own, so that a hang costs minutes, not the whole loan.
+# Each step has a time limit of its own (510 s together), so that a hang costs minutes, not the whole loan.
 set -uo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -67,10 +67,10 @@ run() {
             timeout 30 "$bundle/raystack" compare "$out/cornell-64spp.exr" ../shared/scenes/cornell/reference.exr 2>&1
         fi
     } >"$summary" 2>&1
-    timeout 240 "$bundle/raystack" bench --quick --only traversal --json "$out/bench-traversal.json" \
+    timeout 200 "$bundle/raystack" bench --quick --only traversal --json "$out/bench-traversal.json" \
         >"$out/bench-traversal.txt" 2>&1
     echo "bench traversal: exit $?" >>"$summary"
-    timeout 120 "$bundle/raystack" bench --quick --only path --json "$out/bench-path.json" >"$out/bench-path.txt" 2>&1
+    timeout 100 "$bundle/raystack" bench --quick --only path --json "$out/bench-path.json" >"$out/bench-path.txt" 2>&1
     echo "bench path: exit $?" >>"$summary"
     cat "$summary"
 }
